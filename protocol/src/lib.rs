@@ -1,0 +1,15 @@
+//! The vocabulary every YaMoR process shares.
+//!
+//! - [`robot`]: robot descriptions (TOML), their validation and the symmetric
+//!   genotype-to-phenotype mapping, resolved into a [`robot::Robot`].
+//! - [`geometry`]: the YaMoR module's dimensions and docking faces.
+//! - [`message`]: what modules, the master and the physics server say to each other.
+//! - [`units`]: the CPG's fixed constants (paper Table I).
+
+pub mod geometry;
+pub mod message;
+pub mod robot;
+pub mod units;
+
+pub use geometry::{Face, QuarterTurn};
+pub use robot::{Module, ModuleIndex, Robot, RobotError, Role};

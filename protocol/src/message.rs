@@ -1,0 +1,60 @@
+//! What the processes say to each other, tick by tick.
+//!
+//! These payloads are plain `Copy` data with a C layout so that the multi-process run can send them
+//! as iceoryx2 payloads unchanged; the in-process runner passes the same values through an
+//! in-memory bus. A message sent during tick k is delivered at tick k + 1 at the earliest.
+
+use crate::robot::ModuleIndex;
+
+/// Tick number: tick k starts at simulated time k * 10 ms.
+pub type Tick = u64;
+
+/// The state (x, v) of one oscillator, sent to the children of its module every tick and relayed
+/// unchanged by rigid modules.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
+pub struct StateMessage {
+    /// The module whose oscillator this is (not the relaying module).
+    pub origin: u32,
+    /// The tick at whose start this state holds.
+    pub stamp: Tick,
+    /// Oscillator output x, rad.
+    pub x: f64,
+    /// Oscillator velocity state v, rad (dx/dt = v / tau).
+    pub v: f64,
+}
+
+/// A module's servo command for one tick, with what the module knows of its own oscillator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
+pub struct SetpointMessage {
+    /// Target joint angle at the start of the tick, rad.
+    pub target: f64,
+    /// Rate of the target, rad/s: the servo follows `target + rate * (t - t_k)` during the tick.
+    pub rate: f64,
+    /// The module's oscillator x at the start of the tick, rad (0 for a rigid relay).
+    pub x: f64,
+    /// The module's oscillator v at the start of the tick, rad (0 for a rigid relay).
+    pub v: f64,
+    /// Age of the parent state the module used, ticks (u32::MAX: none received yet or no parent).
+    pub parent_age: u32,
+}
+
+/// New CPG parameters for one module, from the master. They take effect without a reset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
+pub struct ParameterMessage {
+    /// The module addressed.
+    pub module: u32,
+    /// E, rad^2, in (0, pi/4].
+    pub energy: f64,
+    /// phi, rad: phase difference to the parent oscillator.
+    pub phase: f64,
+}
+
+impl ParameterMessage {
+    /// The addressed module as an index.
+    pub fn module_index(&self) -> ModuleIndex {
+        self.module as ModuleIndex
+    }
+}

@@ -1,0 +1,77 @@
+//! The robot file schema (TOML), exactly as users write it.
+
+use super::Role;
+use crate::geometry::{Face, QuarterTurn};
+use serde::{Deserialize, Serialize};
+
+/// A robot file: the genotype.
+///
+/// ```toml
+/// name = "snake"
+/// [[module]]
+/// id = "head"
+/// energy = 0.3
+/// [[module]]
+/// id = "m1"
+/// parent = "head"
+/// face = "lever_front"
+/// energy = 0.3
+/// phase = 1.0
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotFile {
+    /// The robot's name.
+    pub name: String,
+    /// Free text for people.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The modules, in any order; exactly one has no parent (the root).
+    #[serde(rename = "module", default)]
+    pub modules: Vec<ModuleSpec>,
+}
+
+/// One module of a robot file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModuleSpec {
+    /// Unique name: letters, digits, `_` and `-`.
+    pub id: String,
+    /// The id of the module this one is docked on; absent for the root.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<String>,
+    /// The parent's face this module's back face is fastened to; required with `parent`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<Face>,
+    /// Rotation about the face normal, quarter turns 0-3.
+    #[serde(default)]
+    pub rotation: QuarterTurn,
+    /// Initial joint angle, rad; the oscillation is centred on it.
+    #[serde(default)]
+    pub angle: f64,
+    /// `oscillating` (default) or `rigid`.
+    #[serde(default)]
+    pub role: Role,
+    /// E, rad^2, in (0, pi/4]; required for oscillating modules and for the root.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy: Option<f64>,
+    /// phi, rad: phase difference to the parent oscillator; required for oscillating modules
+    /// other than the root, forbidden on the root.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<f64>,
+    /// Mirror this module's whole limb onto the other side of the spine.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mirror: Option<MirrorSpec>,
+}
+
+/// The mirror image of a limb (symmetric mapping, paper Section IV).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MirrorSpec {
+    /// The mirror limb's first phase to the spine, rad: the one parameter it does not share.
+    pub phase: f64,
+    /// Id of the mirrored limb's first module; default `<id>-m`. Deeper modules of the mirror
+    /// limb are always named `<id>-m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
+}

@@ -1,0 +1,193 @@
+use super::*;
+use crate::geometry::Face;
+
+const QUAD: &str = r#"
+name = "t"
+[[module]]
+id = "root"
+energy = 0.3
+[[module]]
+id = "spine"
+parent = "root"
+face = "lever_front"
+energy = 0.2
+phase = 1.0
+[[module]]
+id = "leg"
+parent = "spine"
+face = "body_left"
+rotation = 1
+angle = 0.5
+energy = 0.4
+phase = 2.0
+mirror = { phase = 5.0 }
+[[module]]
+id = "foot"
+parent = "leg"
+face = "lever_front"
+role = "rigid"
+angle = -0.3
+"#;
+
+fn err(text: &str) -> String {
+    Robot::from_toml(text, Some(Path::new("bad.toml")))
+        .expect_err("should be rejected")
+        .to_string()
+}
+
+#[test]
+fn symmetric_mapping_mirrors_a_limb_sharing_all_but_its_first_phase() {
+    let robot = Robot::from_toml(QUAD, None).expect("valid");
+    let ids: Vec<_> = robot.modules.iter().map(|m| m.id.as_str()).collect();
+    assert_eq!(ids, ["root", "spine", "leg", "foot", "leg-m", "foot-m"]);
+    let leg = &robot.modules[2];
+    let leg_m = &robot.modules[4];
+    let foot_m = &robot.modules[5];
+    assert_eq!(leg_m.dock.map(|d| d.face), Some(Face::BodyRight));
+    assert_eq!(leg_m.dock.map(|d| d.rotation.0), Some(3));
+    assert_eq!(leg_m.dock.map(|d| d.parent), Some(1));
+    assert_eq!(foot_m.dock.map(|d| d.parent), Some(4));
+    assert_eq!(leg_m.energy, leg.energy);
+    assert_eq!(leg_m.angle, leg.angle);
+    assert_eq!(leg.phase, 2.0);
+    assert_eq!(leg_m.phase, 5.0);
+    assert!(leg_m.mirrored && !leg.mirrored);
+    assert_eq!(leg_m.gene, leg.gene);
+    assert_eq!(foot_m.role, Role::Rigid);
+}
+
+#[test]
+fn coupling_source_skips_rigid_relays() {
+    let robot = Robot::from_toml(QUAD, None).expect("valid");
+    // foot is rigid: a child of foot would couple to leg; foot itself couples to leg.
+    assert_eq!(robot.coupling_source(3), Some(2));
+    assert_eq!(robot.coupling_source(0), None);
+    assert_eq!(robot.children(1).collect::<Vec<_>>(), [2, 4]);
+}
+
+#[test]
+fn explicit_file_resolves_to_the_same_modules() {
+    let robot = Robot::from_toml(QUAD, None).expect("valid");
+    let text = toml::to_string(&robot.to_explicit_file()).expect("serialises");
+    let again = Robot::from_toml(&text, None).expect("re-reads");
+    for (a, b) in robot.modules.iter().zip(&again.modules) {
+        assert_eq!((&a.id, a.dock, a.angle, a.role), (&b.id, b.dock, b.angle, b.role));
+        assert_eq!((a.energy, a.phase), (b.energy, b.phase));
+    }
+}
+
+#[test]
+fn unknown_field_is_named() {
+    let e = err("name = \"x\"\n[[module]]\nid = \"a\"\nenergy = 0.1\nwings = 2\n");
+    assert!(e.contains("bad.toml") && e.contains("wings"), "{e}");
+}
+
+#[test]
+fn energy_outside_the_range_is_named() {
+    let e = err("name = \"x\"\n[[module]]\nid = \"a\"\nenergy = 0.9\n");
+    assert!(e.contains("module 'a'") && e.contains("'energy'"), "{e}");
+    let e = err("name = \"x\"\n[[module]]\nid = \"a\"\nenergy = -0.1\n");
+    assert!(e.contains("'energy'"), "{e}");
+    let e = err("name = \"x\"\n[[module]]\nid = \"a\"\nenergy = nan\n");
+    assert!(e.contains("'energy'"), "{e}");
+}
+
+#[test]
+fn non_finite_phase_is_named() {
+    let text = QUAD.replace("phase = 1.0", "phase = inf");
+    let e = err(&text);
+    assert!(e.contains("module 'spine'") && e.contains("'phase'"), "{e}");
+}
+
+#[test]
+fn cycle_orphan_and_two_roots_are_named() {
+    let cycle = QUAD.replace(
+        "id = \"root\"\nenergy = 0.3",
+        "id = \"root\"\nparent = \"foot\"\nface = \"lever_top\"\nenergy = 0.3",
+    );
+    let e = err(&cycle);
+    assert!(e.contains("no root") || e.contains("loops"), "{e}");
+    let orphan = QUAD.replace("parent = \"leg\"", "parent = \"knee\"");
+    let e = err(&orphan);
+    assert!(e.contains("'foot'") && e.contains("knee") && e.contains("orphan"), "{e}");
+    let two = QUAD.replace("parent = \"leg\"\nface = \"lever_front\"\n", "");
+    let e = err(&two);
+    assert!(e.contains("'foot'") && e.contains("root"), "{e}");
+}
+
+#[test]
+fn two_modules_on_one_face_are_named() {
+    let text = format!(
+        "{QUAD}\n[[module]]\nid = \"extra\"\nparent = \"leg\"\nface = \"lever_front\"\nrole = \"rigid\"\n"
+    );
+    let e = err(&text);
+    assert!(e.contains("'extra'") && e.contains("lever_front") && e.contains("'foot'"), "{e}");
+}
+
+#[test]
+fn a_mirror_onto_a_taken_face_is_named() {
+    let text = format!(
+        "{QUAD}\n[[module]]\nid = \"arm\"\nparent = \"spine\"\nface = \"body_right\"\nrole = \"rigid\"\n"
+    );
+    let e = err(&text);
+    assert!(e.contains("body_right") && e.contains("taken"), "{e}");
+}
+
+#[test]
+fn a_mirror_off_the_plane_of_symmetry_is_refused() {
+    let text = QUAD.replace("face = \"lever_front\"\nenergy = 0.2", "face = \"lever_front\"\nrotation = 1\nenergy = 0.2");
+    let e = err(&text);
+    assert!(e.contains("'leg'") && e.contains("mirror"), "{e}");
+}
+
+#[test]
+fn missing_fields_are_named() {
+    let e = err(&QUAD.replace("face = \"body_left\"\n", ""));
+    assert!(e.contains("'leg'") && e.contains("'face'"), "{e}");
+    let e = err(&QUAD.replace("energy = 0.2\nphase = 1.0\n", "energy = 0.2\n"));
+    assert!(e.contains("'spine'") && e.contains("'phase'"), "{e}");
+    let e = err("name = \"x\"\n");
+    assert!(e.contains("no [[module]]"), "{e}");
+}
+
+#[test]
+fn wrong_types_and_ranges_are_named() {
+    let e = err(&QUAD.replace("rotation = 1", "rotation = 7"));
+    assert!(e.contains("'rotation'"), "{e}");
+    let e = err(&QUAD.replace("rotation = 1", "rotation = -1"));
+    assert!(e.contains("rotation"), "{e}");
+    let e = err(&QUAD.replace("angle = 0.5", "angle = 2.5"));
+    assert!(e.contains("'leg'") && e.contains("'angle'"), "{e}");
+    let e = err(&QUAD.replace("face = \"body_left\"", "face = \"belly\""));
+    assert!(e.contains("belly"), "{e}");
+    let e = err(&QUAD.replace("role = \"rigid\"", "role = \"floppy\""));
+    assert!(e.contains("floppy"), "{e}");
+    let e = err(&QUAD.replace("id = \"foot\"", "id = \"fo ot\""));
+    assert!(e.contains("'id'"), "{e}");
+}
+
+#[test]
+fn the_root_cannot_take_a_phase_or_a_face() {
+    let e = err("name = \"x\"\n[[module]]\nid = \"a\"\nenergy = 0.1\nphase = 1.0\n");
+    assert!(e.contains("'phase'") && e.contains("root"), "{e}");
+    let e = err("name = \"x\"\n[[module]]\nid = \"a\"\nenergy = 0.1\nface = \"body_top\"\n");
+    assert!(e.contains("'face'"), "{e}");
+}
+
+#[test]
+fn garbage_never_panics() {
+    let samples = [
+        "", "=", "[[module]]", "name = 1", "\u{0}\u{1}", "[[module]]\nid = []",
+        "name = \"x\"\n[[module]]\nid = \"a\"\nenergy = 1e400\n",
+        "name = \"x\"\nmodule = 3\n",
+    ];
+    for s in samples {
+        assert!(Robot::from_toml(s, None).is_err(), "{s:?}");
+    }
+    // Every truncation of a valid file is either valid or a clean error.
+    for n in 0..QUAD.len() {
+        if QUAD.is_char_boundary(n) {
+            let _ = Robot::from_toml(&QUAD[..n], None);
+        }
+    }
+}
