@@ -1,1 +1,25 @@
+//! The firmware of one YaMoR module.
+//!
+//! - [`Oscillator`]: the nonlinear oscillator of paper Eq. 2, one node of the CPG.
+//! - [`Coupling`]: the parent-to-child coupling term of paper Eq. 3.
+//! - [`Rkf45`]: the adaptive embedded Runge-Kutta-Fehlberg 4(5) integrator the paper uses.
+//! - [`ParentView`]: the last parent state received, extrapolated along its limit cycle.
+//! - [`Firmware`]: the per-tick state machine. It sees only "tick k and the messages delivered to
+//!   me" and returns "the messages I send and my servo setpoint", so the in-process runner and the
+//!   module process drive exactly the same code.
 
+mod coupling;
+mod firmware;
+mod initial;
+mod integrator;
+mod network;
+mod oscillator;
+mod parent;
+
+pub use coupling::Coupling;
+pub use firmware::{Firmware, FirmwareConfig, Inbound, Outbound, ParameterRejected};
+pub use initial::random_initial_state;
+pub use integrator::{Rkf45, StepStats};
+pub use network::CpgNetwork;
+pub use oscillator::{Oscillator, OscillatorState};
+pub use parent::ParentView;

@@ -1,0 +1,268 @@
+//! The module firmware: one tick in, messages and a servo setpoint out.
+
+use crate::coupling::Coupling;
+use crate::initial::random_initial_state;
+use crate::integrator::Rkf45;
+use crate::oscillator::{Oscillator, OscillatorState};
+use crate::parent::ParentView;
+use protocol::geometry::HINGE_LIMIT;
+use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
+use protocol::units::{MAX_ENERGY, TAU, TICK};
+use protocol::{ModuleIndex, Robot, Role};
+
+/// Everything a module's firmware is configured with at start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FirmwareConfig {
+    /// This module's index in the robot.
+    pub index: ModuleIndex,
+    /// Oscillating or rigid.
+    pub role: Role,
+    /// Whether this module runs an oscillator (oscillating modules and the root).
+    pub has_oscillator: bool,
+    /// The module whose oscillator this one couples to (its nearest oscillating ancestor), if any.
+    pub coupling_source: Option<ModuleIndex>,
+    /// Joint angle the oscillation is centred on, rad (the module's initial angle).
+    pub offset: f64,
+    /// E, rad^2.
+    pub energy: f64,
+    /// phi to the coupling source, rad.
+    pub phase: f64,
+    /// Oscillator state at tick 0.
+    pub initial: OscillatorState,
+}
+
+impl FirmwareConfig {
+    /// The configuration of module `index` of `robot`, with its random initial state from `seed`.
+    /// `None` if there is no such module.
+    pub fn from_robot(robot: &Robot, index: ModuleIndex, seed: u64) -> Option<FirmwareConfig> {
+        let m = robot.modules.get(index)?;
+        Some(FirmwareConfig {
+            index,
+            role: m.role,
+            has_oscillator: m.has_oscillator(),
+            coupling_source: robot.coupling_source(index),
+            offset: m.angle,
+            energy: m.energy,
+            phase: m.phase,
+            initial: random_initial_state(seed, index),
+        })
+    }
+}
+
+/// A message delivered to a module at the start of a tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Inbound {
+    /// A (possibly relayed) oscillator state from upstream.
+    State(StateMessage),
+    /// New CPG parameters from the master.
+    Parameters(ParameterMessage),
+}
+
+/// What a module sends during one tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outbound {
+    /// The servo command, to the physics server.
+    pub setpoint: SetpointMessage,
+    /// The state to send to every child (own, or relayed), if any this tick.
+    pub state: Option<StateMessage>,
+}
+
+/// Why parameters from the master were not applied.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ParameterRejected {
+    #[error("parameters for module {got} delivered to module {me}")]
+    WrongModule { me: ModuleIndex, got: ModuleIndex },
+    #[error("energy {0} is outside (0, pi/4]")]
+    Energy(f64),
+    #[error("phase {0} is not finite")]
+    Phase(f64),
+}
+
+/// One module's firmware (paper Section III).
+///
+/// Each tick k it takes the messages delivered at k, answers with its setpoint and the state its
+/// children get, then integrates its oscillator across the 10 ms window [t_k, t_k+1] with the
+/// parent's state extrapolated along its limit cycle. A rigid module has no oscillator: it holds
+/// its joint at its offset and relays its parent's states unchanged.
+#[derive(Debug, Clone)]
+pub struct Firmware {
+    config: FirmwareConfig,
+    oscillator: Option<Oscillator>,
+    coupling: Coupling,
+    parent: Option<ParentView>,
+    integrator: Rkf45,
+    /// The tick at whose start `oscillator.state` holds.
+    state_tick: Tick,
+    last: Option<(Tick, Outbound)>,
+    rejected: u64,
+}
+
+impl Firmware {
+    /// A firmware at tick 0 in its initial state.
+    pub fn new(config: FirmwareConfig) -> Firmware {
+        Firmware {
+            oscillator: config
+                .has_oscillator
+                .then(|| Oscillator::new(config.energy, config.initial)),
+            coupling: Coupling::new(config.phase),
+            parent: None,
+            integrator: Rkf45::default(),
+            state_tick: 0,
+            last: None,
+            rejected: 0,
+            config,
+        }
+    }
+
+    /// This module's configuration at start.
+    pub fn config(&self) -> &FirmwareConfig {
+        &self.config
+    }
+
+    /// The oscillator, if this module runs one.
+    pub fn oscillator(&self) -> Option<&Oscillator> {
+        self.oscillator.as_ref()
+    }
+
+    /// The current coupling to the parent oscillator.
+    pub fn coupling(&self) -> &Coupling {
+        &self.coupling
+    }
+
+    /// Messages refused so far: bad parameters, or states from a module that is not the source.
+    pub fn rejected(&self) -> u64 {
+        self.rejected
+    }
+
+    /// Handles tick `tick`: takes the delivered messages, returns what the module sends.
+    ///
+    /// Ticks must increase; a tick not newer than the last one handled is answered again with the
+    /// same output (a retransmission), and ticks skipped are integrated over.
+    pub fn step<'a>(
+        &mut self,
+        tick: Tick,
+        inbox: impl IntoIterator<Item = &'a Inbound>,
+    ) -> Outbound {
+        if let Some((last_tick, out)) = self.last
+            && tick <= last_tick
+        {
+            return out;
+        }
+        let mut relay = None;
+        for message in inbox {
+            match *message {
+                Inbound::State(s) => {
+                    if self.accept_state(s) {
+                        relay = Some(s);
+                    }
+                }
+                Inbound::Parameters(p) => {
+                    if self.apply_parameters(p).is_err() {
+                        self.rejected += 1;
+                    }
+                }
+            }
+        }
+        self.advance_to(tick);
+        let parent_age = self.parent.map_or(u32::MAX, |p| p.age(tick));
+        let out = match self.oscillator {
+            None => Outbound {
+                setpoint: SetpointMessage {
+                    target: self.config.offset,
+                    rate: 0.0,
+                    x: 0.0,
+                    v: 0.0,
+                    parent_age,
+                },
+                state: relay,
+            },
+            Some(osc) => {
+                let (x, v) = (osc.state.x, osc.state.y);
+                let (target, rate) = if self.config.role == Role::Rigid {
+                    (self.config.offset, 0.0)
+                } else {
+                    let target = (self.config.offset + x).clamp(-HINGE_LIMIT, HINGE_LIMIT);
+                    (target, v / TAU)
+                };
+                Outbound {
+                    setpoint: SetpointMessage {
+                        target,
+                        rate,
+                        x,
+                        v,
+                        parent_age,
+                    },
+                    state: Some(StateMessage {
+                        origin: self.config.index as u32,
+                        stamp: tick,
+                        x,
+                        v,
+                    }),
+                }
+            }
+        };
+        self.advance_to(tick + 1);
+        self.last = Some((tick, out));
+        out
+    }
+
+    /// Keeps a parent state if it comes from the coupling source and is not older than the one
+    /// held. Returns whether it was kept.
+    fn accept_state(&mut self, s: StateMessage) -> bool {
+        if self.config.coupling_source != Some(s.origin as ModuleIndex) {
+            self.rejected += 1;
+            return false;
+        }
+        if self.parent.is_some_and(|p| p.message.stamp > s.stamp) {
+            return false;
+        }
+        self.parent = Some(ParentView { message: s });
+        true
+    }
+
+    /// Applies new parameters in the running oscillator, without a reset.
+    pub fn apply_parameters(&mut self, p: ParameterMessage) -> Result<(), ParameterRejected> {
+        if p.module_index() != self.config.index {
+            return Err(ParameterRejected::WrongModule {
+                me: self.config.index,
+                got: p.module_index(),
+            });
+        }
+        if !(p.energy.is_finite() && p.energy > 0.0 && p.energy <= MAX_ENERGY) {
+            return Err(ParameterRejected::Energy(p.energy));
+        }
+        if !p.phase.is_finite() {
+            return Err(ParameterRejected::Phase(p.phase));
+        }
+        if let Some(osc) = &mut self.oscillator {
+            osc.energy = p.energy;
+        }
+        self.coupling.phase = p.phase;
+        Ok(())
+    }
+
+    /// Integrates the oscillator from its current tick to the start of `tick`.
+    fn advance_to(&mut self, tick: Tick) {
+        let Some(osc) = &mut self.oscillator else {
+            self.state_tick = tick;
+            return;
+        };
+        let energy = osc.energy;
+        let coupling = self.coupling;
+        let parent = self.parent;
+        while self.state_tick < tick {
+            let t0 = self.state_tick as f64 * TICK;
+            let t1 = (self.state_tick + 1) as f64 * TICK;
+            self.integrator.integrate(
+                |t, y| {
+                    let p = parent.map_or(0.0, |pv| coupling.perturbation(y, &pv.state_at(t)));
+                    Oscillator::derivative(energy, y, p)
+                },
+                t0,
+                t1,
+                &mut osc.state,
+            );
+            self.state_tick += 1;
+        }
+    }
+}
