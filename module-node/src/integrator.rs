@@ -101,7 +101,9 @@ impl Rkf45 {
             let h_try = if last { t1 - t } else { h };
             let (y_new, err) = Self::stage(&f, t, y, h_try);
             let ratio = (0..N)
-                .map(|i| err[i].abs() / (self.abs_tol + self.rel_tol * y[i].abs().max(y_new[i].abs())))
+                .map(|i| {
+                    err[i].abs() / (self.abs_tol + self.rel_tol * y[i].abs().max(y_new[i].abs()))
+                })
                 .fold(0.0, f64::max);
             let factor = if ratio > 0.0 {
                 (0.9 * ratio.powf(-0.2)).clamp(0.2, 5.0)
@@ -140,7 +142,10 @@ impl Rkf45 {
         let k2 = f(t + C2 * h, &(y + k1 * (A21 * h)));
         let k3 = f(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h));
         let k4 = f(t + C4 * h, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * h));
-        let k5 = f(t + h, &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h));
+        let k5 = f(
+            t + h,
+            &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
+        );
         let k6 = f(
             t + C6 * h,
             &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
@@ -174,7 +179,12 @@ mod tests {
         let mut y = Vector2::new(0.0, 1.0);
         let mut t = 0.0;
         for _ in 0..2000 {
-            rk.integrate(|_, s| Vector2::new(s.y * 3.0, -s.x * 3.0), t, t + 0.01, &mut y);
+            rk.integrate(
+                |_, s| Vector2::new(s.y * 3.0, -s.x * 3.0),
+                t,
+                t + 0.01,
+                &mut y,
+            );
             t += 0.01;
         }
         assert!((y.norm() - 1.0).abs() < 1e-7, "{}", y.norm());

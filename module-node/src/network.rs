@@ -27,7 +27,9 @@ impl CpgNetwork {
             .map(Firmware::new)
             .collect();
         CpgNetwork {
-            children: (0..robot.len()).map(|i| robot.children(i).collect()).collect(),
+            children: (0..robot.len())
+                .map(|i| robot.children(i).collect())
+                .collect(),
             inboxes: vec![Vec::new(); firmwares.len()],
             outbound: Vec::with_capacity(firmwares.len()),
             firmwares,

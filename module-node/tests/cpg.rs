@@ -1,9 +1,9 @@
 //! The CPG against the properties of paper Eq. 2-4 (DESIGN.md "The CPG").
 
 use module_node::{CpgNetwork, Oscillator};
+use protocol::Robot;
 use protocol::message::ParameterMessage;
 use protocol::units::TICKS_PER_PERIOD;
-use protocol::Robot;
 use std::f64::consts::PI;
 
 /// A tree with two branches; `relay` is rigid, so `after_relay` couples to `spine` through it.
@@ -55,7 +55,10 @@ fn phase_errors(robot: &Robot, net: &CpgNetwork) -> Vec<(String, f64)> {
             let child = fw[i].oscillator()?;
             let src = fw[robot.coupling_source(i)?].oscillator()?;
             let d = Oscillator::phase(&src.state) - Oscillator::phase(&child.state);
-            Some((robot.modules[i].id.clone(), wrap(d - fw[i].coupling().phase)))
+            Some((
+                robot.modules[i].id.clone(),
+                wrap(d - fw[i].coupling().phase),
+            ))
         })
         .collect()
 }
@@ -89,7 +92,11 @@ fn an_unperturbed_oscillator_converges_to_amplitude_sqrt_e_and_a_2_s_period() {
             .collect();
         assert!(crossings.len() >= 4, "seed {seed}: {crossings:?}");
         for w in crossings.windows(2) {
-            assert!((w[1] - w[0] - 2.0).abs() < 1e-3, "seed {seed}: period {}", w[1] - w[0]);
+            assert!(
+                (w[1] - w[0] - 2.0).abs() < 1e-3,
+                "seed {seed}: period {}",
+                w[1] - w[0]
+            );
         }
     }
 }
@@ -119,11 +126,20 @@ fn phase_differences_converge_to_phi_from_random_states_also_across_a_rigid_rela
             net.step();
         }
         for (id, e) in phase_errors(&tree, &net) {
-            assert!(e.abs() < 0.05, "seed {seed}: {id} is {e} rad off its phi after 4 periods");
+            assert!(
+                e.abs() < 0.05,
+                "seed {seed}: {id} is {e} rad off its phi after 4 periods"
+            );
         }
     }
-    assert!(late * 100 <= pairs, "{late} of {pairs} not within 0.05 rad after 3 periods");
-    assert!(worst_at_3 < 0.25, "worst error after 3 periods {worst_at_3}");
+    assert!(
+        late * 100 <= pairs,
+        "{late} of {pairs} not within 0.05 rad after 3 periods"
+    );
+    assert!(
+        worst_at_3 < 0.25,
+        "worst error after 3 periods {worst_at_3}"
+    );
 }
 
 #[test]
@@ -154,7 +170,11 @@ fn a_live_change_of_e_and_phi_settles_within_two_periods_without_a_jump_in_x() {
     let mut last_x = 0.0;
     for k in 0..(6 * TICKS_PER_PERIOD) {
         net.step();
-        let x = net.firmwares()[tip].oscillator().expect("oscillates").state.x;
+        let x = net.firmwares()[tip]
+            .oscillator()
+            .expect("oscillates")
+            .state
+            .x;
         if k >= 5 * TICKS_PER_PERIOD {
             steady_step = steady_step.max((x - last_x).abs());
         }
@@ -169,7 +189,11 @@ fn a_live_change_of_e_and_phi_settles_within_two_periods_without_a_jump_in_x() {
     let mut worst_step = 0.0f64;
     for _ in 0..(2 * TICKS_PER_PERIOD) {
         net.step();
-        let x = net.firmwares()[tip].oscillator().expect("oscillates").state.x;
+        let x = net.firmwares()[tip]
+            .oscillator()
+            .expect("oscillates")
+            .state
+            .x;
         worst_step = worst_step.max((x - last_x).abs());
         last_x = x;
     }
@@ -190,7 +214,10 @@ fn a_live_change_of_e_and_phi_settles_within_two_periods_without_a_jump_in_x() {
         .find(|(id, _)| id == "tip")
         .map(|(_, e)| e)
         .expect("tip is coupled");
-    assert!(error.abs() < 0.05, "phase error {error} two periods after the change");
+    assert!(
+        error.abs() < 0.05,
+        "phase error {error} two periods after the change"
+    );
 }
 
 #[test]
@@ -199,7 +226,12 @@ fn parameters_out_of_range_are_rejected_and_counted_never_used() {
     let tip = tree.index_of("tip").expect("exists");
     let mut net = CpgNetwork::new(&tree, 1);
     net.step();
-    for (energy, phase) in [(0.0, 1.0), (2.0, 1.0), (f64::NAN, 1.0), (0.2, f64::INFINITY)] {
+    for (energy, phase) in [
+        (0.0, 1.0),
+        (2.0, 1.0),
+        (f64::NAN, 1.0),
+        (0.2, f64::INFINITY),
+    ] {
         net.send_parameters(ParameterMessage {
             module: tip as u32,
             energy,

@@ -85,9 +85,11 @@ impl Face {
     /// The part that carries this face.
     pub fn part(self) -> Part {
         match self {
-            Face::BodyBack | Face::BodyLeft | Face::BodyRight | Face::BodyTop | Face::BodyBottom => {
-                Part::Body
-            }
+            Face::BodyBack
+            | Face::BodyLeft
+            | Face::BodyRight
+            | Face::BodyTop
+            | Face::BodyBottom => Part::Body,
             _ => Part::Lever,
         }
     }
@@ -183,7 +185,8 @@ pub fn child_pose(face: Face, rotation: QuarterTurn) -> Isometry3<f64> {
     let y = z.cross(&x);
     let m = nalgebra::Matrix3::from_columns(&[x, y, z]);
     // The columns are orthonormal by construction.
-    let rotation = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(m));
+    let rotation =
+        UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(m));
     let origin = f.centre + f.normal * BODY_LENGTH;
     Isometry3::from_parts(Translation3::from(origin), rotation)
 }
@@ -240,7 +243,10 @@ mod tests {
                 assert!((x - face.frame().normal).norm() < 1e-12, "{face} {r}");
                 // The child's back face centre lands on the parent's face centre.
                 let back = pose * nalgebra::Point3::new(-BODY_LENGTH, 0.0, 0.0);
-                assert!((back.coords - face.frame().centre).norm() < 1e-12, "{face} {r}");
+                assert!(
+                    (back.coords - face.frame().centre).norm() < 1e-12,
+                    "{face} {r}"
+                );
             }
         }
     }

@@ -8,6 +8,7 @@
 
 pub mod geometry;
 pub mod message;
+pub mod pose;
 pub mod robot;
 pub mod units;
 

@@ -58,3 +58,5 @@ impl ParameterMessage {
         self.module as ModuleIndex
     }
 }
+
+pub use crate::pose::Pose;

@@ -160,7 +160,11 @@ fn find_root(g: &RobotFile) -> Result<usize, K> {
         return Err(field(&m.id, "face", "the root has no parent to dock on"));
     }
     if m.rotation.0 != 0 {
-        return Err(field(&m.id, "rotation", "the root has no parent to dock on"));
+        return Err(field(
+            &m.id,
+            "rotation",
+            "the root has no parent to dock on",
+        ));
     }
     if m.phase.is_some() {
         return Err(field(
@@ -367,7 +371,14 @@ fn express(
         };
         express(g, children, c, Some(index), child_mirror, out);
         if mirror == Mirror::No && g.modules[c].mirror.is_some() {
-            express(g, children, c, Some(index), Mirror::Yes { first: true }, out);
+            express(
+                g,
+                children,
+                c,
+                Some(index),
+                Mirror::Yes { first: true },
+                out,
+            );
         }
     }
 }

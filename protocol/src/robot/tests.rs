@@ -71,7 +71,10 @@ fn explicit_file_resolves_to_the_same_modules() {
     let text = toml::to_string(&robot.to_explicit_file()).expect("serialises");
     let again = Robot::from_toml(&text, None).expect("re-reads");
     for (a, b) in robot.modules.iter().zip(&again.modules) {
-        assert_eq!((&a.id, a.dock, a.angle, a.role), (&b.id, b.dock, b.angle, b.role));
+        assert_eq!(
+            (&a.id, a.dock, a.angle, a.role),
+            (&b.id, b.dock, b.angle, b.role)
+        );
         assert_eq!((a.energy, a.phase), (b.energy, b.phase));
     }
 }
@@ -109,7 +112,10 @@ fn cycle_orphan_and_two_roots_are_named() {
     assert!(e.contains("no root") || e.contains("loops"), "{e}");
     let orphan = QUAD.replace("parent = \"leg\"", "parent = \"knee\"");
     let e = err(&orphan);
-    assert!(e.contains("'foot'") && e.contains("knee") && e.contains("orphan"), "{e}");
+    assert!(
+        e.contains("'foot'") && e.contains("knee") && e.contains("orphan"),
+        "{e}"
+    );
     let two = QUAD.replace("parent = \"leg\"\nface = \"lever_front\"\n", "");
     let e = err(&two);
     assert!(e.contains("'foot'") && e.contains("root"), "{e}");
@@ -121,7 +127,10 @@ fn two_modules_on_one_face_are_named() {
         "{QUAD}\n[[module]]\nid = \"extra\"\nparent = \"leg\"\nface = \"lever_front\"\nrole = \"rigid\"\n"
     );
     let e = err(&text);
-    assert!(e.contains("'extra'") && e.contains("lever_front") && e.contains("'foot'"), "{e}");
+    assert!(
+        e.contains("'extra'") && e.contains("lever_front") && e.contains("'foot'"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -135,7 +144,10 @@ fn a_mirror_onto_a_taken_face_is_named() {
 
 #[test]
 fn a_mirror_off_the_plane_of_symmetry_is_refused() {
-    let text = QUAD.replace("face = \"lever_front\"\nenergy = 0.2", "face = \"lever_front\"\nrotation = 1\nenergy = 0.2");
+    let text = QUAD.replace(
+        "face = \"lever_front\"\nenergy = 0.2",
+        "face = \"lever_front\"\nrotation = 1\nenergy = 0.2",
+    );
     let e = err(&text);
     assert!(e.contains("'leg'") && e.contains("mirror"), "{e}");
 }
@@ -177,7 +189,12 @@ fn the_root_cannot_take_a_phase_or_a_face() {
 #[test]
 fn garbage_never_panics() {
     let samples = [
-        "", "=", "[[module]]", "name = 1", "\u{0}\u{1}", "[[module]]\nid = []",
+        "",
+        "=",
+        "[[module]]",
+        "name = 1",
+        "\u{0}\u{1}",
+        "[[module]]\nid = []",
         "name = \"x\"\n[[module]]\nid = \"a\"\nenergy = 1e400\n",
         "name = \"x\"\nmodule = 3\n",
     ];
@@ -190,4 +207,27 @@ fn garbage_never_panics() {
             let _ = Robot::from_toml(&QUAD[..n], None);
         }
     }
+}
+
+#[test]
+fn the_library_robots_resolve() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    let count = |name: &str| {
+        let r = Robot::load(&dir.join(name)).expect("valid");
+        (
+            r.len(),
+            r.modules
+                .iter()
+                .filter(|m| m.role == Role::Oscillating)
+                .count(),
+        )
+    };
+    assert_eq!(
+        count("eleven.toml"),
+        (12, 11),
+        "the 11-DOF robot has 11 oscillating modules"
+    );
+    assert_eq!(count("snake.toml"), (6, 6));
+    assert_eq!(count("crawler.toml").0, 6);
+    assert_eq!(count("quadruped.toml").0, 11);
 }

@@ -1,0 +1,121 @@
+//! `yamor bench`: how fast the in-process simulation runs, and what the firmware costs on top of
+//! the physics.
+//!
+//! Three measurements over the same simulated time, each the best of several repetitions:
+//! - physics alone with fixed setpoints (every joint held at its initial angle);
+//! - physics alone replaying the setpoints a full run produced (the same motion and contacts as
+//!   the full run, without the firmware);
+//! - the full in-process sim: firmware, master, in-memory bus, physics and the telemetry CSV.
+
+use crate::simulation::{SimConfig, Simulation};
+use crate::telemetry::{TelemetryRow, TelemetryWriter};
+use physics_server::{BuildError, RobotWorld};
+use protocol::Robot;
+use protocol::units::TICK;
+use std::time::Instant;
+
+/// Simulated seconds per wall-clock second of each measurement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BenchReport {
+    /// Simulated seconds measured.
+    pub seconds: f64,
+    /// Physics alone, fixed setpoints.
+    pub physics_fixed: f64,
+    /// Physics alone, replaying the full run's setpoints.
+    pub physics_replay: f64,
+    /// The full in-process sim.
+    pub full: f64,
+}
+
+impl std::fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "simulated seconds per wall second, {} s simulated:",
+            self.seconds
+        )?;
+        writeln!(
+            f,
+            "  physics alone, fixed setpoints     {:8.1}",
+            self.physics_fixed
+        )?;
+        writeln!(
+            f,
+            "  physics alone, replayed setpoints  {:8.1}",
+            self.physics_replay
+        )?;
+        writeln!(f, "  full in-process sim                {:8.1}", self.full)?;
+        writeln!(
+            f,
+            "  ratio full / physics fixed         {:8.3}",
+            self.full / self.physics_fixed
+        )?;
+        write!(
+            f,
+            "  ratio full / physics replayed      {:8.3}",
+            self.full / self.physics_replay
+        )
+    }
+}
+
+/// Measures `robot` over `seconds` of simulated time, best of `repeat`.
+pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, BuildError> {
+    let ticks = (seconds / TICK).round().max(1.0) as u64;
+    let config = SimConfig::default();
+    let simulated = ticks as f64 * TICK;
+    let repeat = repeat.max(1);
+
+    // The full run, recording its setpoints for the replay.
+    let mut setpoints = Vec::with_capacity(ticks as usize);
+    let mut full = f64::MAX;
+    for r in 0..repeat {
+        let mut sim = Simulation::new(robot.clone(), &config)?;
+        let mut row = TelemetryRow::new(robot);
+        let sink = std::io::BufWriter::new(std::io::sink());
+        let mut writer = TelemetryWriter::new(sink, robot).ok();
+        let started = Instant::now();
+        for _ in 0..ticks {
+            sim.step(&mut row);
+            if let Some(w) = writer.as_mut() {
+                let _ = w.write(&row);
+            }
+            if r == 0 {
+                setpoints.push(row.targets.clone());
+            }
+        }
+        full = full.min(started.elapsed().as_secs_f64());
+    }
+
+    let mut fixed = f64::MAX;
+    let mut replay = f64::MAX;
+    for _ in 0..repeat {
+        let mut world = RobotWorld::build(robot, &config.world)?;
+        for (i, m) in robot.modules.iter().enumerate() {
+            world.set_setpoint(i, m.angle, 0.0);
+        }
+        let started = Instant::now();
+        for _ in 0..ticks {
+            world.step_tick();
+        }
+        fixed = fixed.min(started.elapsed().as_secs_f64());
+
+        let mut world = RobotWorld::build(robot, &config.world)?;
+        let started = Instant::now();
+        for (k, targets) in setpoints.iter().enumerate() {
+            for (i, &t) in targets.iter().enumerate() {
+                let rate = setpoints
+                    .get(k + 1)
+                    .map_or(0.0, |next| (next[i] - t) / TICK);
+                world.set_setpoint(i, t, rate);
+            }
+            world.step_tick();
+        }
+        replay = replay.min(started.elapsed().as_secs_f64());
+    }
+    Ok(BenchReport {
+        seconds: simulated,
+        physics_fixed: simulated / fixed,
+        physics_replay: simulated / replay,
+        full: simulated / full,
+    })
+}

@@ -1,0 +1,110 @@
+//! The per-tick telemetry record and its CSV file.
+
+use physics_server::Pose;
+use protocol::Robot;
+use protocol::message::Tick;
+use std::io::{self, Write};
+
+/// One tick's record. Angles and targets per module, oscillator states for modules that run one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TelemetryRow {
+    /// The tick.
+    pub tick: Tick,
+    /// Simulated time at the tick's start, s.
+    pub time: f64,
+    /// Root module pose at the tick's start.
+    pub root: Pose,
+    /// Servo target of each module during the tick, rad.
+    pub targets: Vec<f64>,
+    /// Joint angle of each module at the tick's start, rad.
+    pub angles: Vec<f64>,
+    /// Oscillator x of each module at the tick's start, rad (0 for rigid relays).
+    pub x: Vec<f64>,
+    /// Oscillator v of each module at the tick's start, rad (0 for rigid relays).
+    pub v: Vec<f64>,
+}
+
+impl TelemetryRow {
+    /// An empty row sized for `robot`.
+    pub fn new(robot: &Robot) -> TelemetryRow {
+        let n = robot.len();
+        TelemetryRow {
+            tick: 0,
+            time: 0.0,
+            root: Pose::default(),
+            targets: vec![0.0; n],
+            angles: vec![0.0; n],
+            x: vec![0.0; n],
+            v: vec![0.0; n],
+        }
+    }
+}
+
+/// Flush the file every this many rows (0.1 s of simulated time), so a killed run keeps its record.
+const FLUSH_EVERY: u64 = 10;
+
+/// Writes telemetry rows as CSV: `t`, the root position and orientation, then per module
+/// `<id>.target` and `<id>.angle`, then per oscillating module `<id>.x` and `<id>.v`.
+/// Numbers are written in Rust's shortest round-trip form, so equal files mean bit-equal runs.
+pub struct TelemetryWriter<W: Write> {
+    out: W,
+    oscillators: Vec<usize>,
+    line: String,
+    rows: u64,
+}
+
+impl<W: Write> TelemetryWriter<W> {
+    /// Writes the header for `robot`.
+    pub fn new(mut out: W, robot: &Robot) -> io::Result<Self> {
+        let oscillators: Vec<usize> = (0..robot.len())
+            .filter(|&i| robot.modules[i].has_oscillator())
+            .collect();
+        let mut header = String::from("t,root_x,root_y,root_z,root_qx,root_qy,root_qz,root_qw");
+        for m in &robot.modules {
+            header.push_str(&format!(",{id}.target,{id}.angle", id = m.id));
+        }
+        for &i in &oscillators {
+            header.push_str(&format!(",{id}.x,{id}.v", id = robot.modules[i].id));
+        }
+        writeln!(out, "{header}")?;
+        Ok(TelemetryWriter {
+            out,
+            oscillators,
+            line: String::new(),
+            rows: 0,
+        })
+    }
+
+    /// Appends one row.
+    pub fn write(&mut self, row: &TelemetryRow) -> io::Result<()> {
+        use std::fmt::Write as _;
+        self.line.clear();
+        let p = row.root.position;
+        let q = row.root.orientation;
+        // Writing into a String cannot fail.
+        let _ = write!(
+            self.line,
+            "{},{},{},{},{},{},{},{}",
+            row.time, p[0], p[1], p[2], q[0], q[1], q[2], q[3]
+        );
+        for (t, a) in row.targets.iter().zip(&row.angles) {
+            let _ = write!(self.line, ",{t},{a}");
+        }
+        for &i in &self.oscillators {
+            let _ = write!(self.line, ",{},{}", row.x[i], row.v[i]);
+        }
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())?;
+        self.rows += 1;
+        if self.rows % FLUSH_EVERY == 0 {
+            self.out.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Flushes and returns the writer.
+    pub fn finish(mut self) -> io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
