@@ -96,7 +96,7 @@ impl<W: Write> TelemetryWriter<W> {
         self.line.push('\n');
         self.out.write_all(self.line.as_bytes())?;
         self.rows += 1;
-        if self.rows % FLUSH_EVERY == 0 {
+        if self.rows.is_multiple_of(FLUSH_EVERY) {
             self.out.flush()?;
         }
         Ok(())

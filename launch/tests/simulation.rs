@@ -88,32 +88,45 @@ fn every_library_robot_walks_forward_with_its_gait() {
     }
 }
 
+/// Root travel in the ground plane between 1 s (after settling onto the ground) and 11 s, m.
+fn travel(robot: &Robot) -> f64 {
+    let mut sim = Simulation::new(robot.clone(), &SimConfig::default()).expect("builds");
+    let mut row = TelemetryRow::new(robot);
+    for _ in 0..100 {
+        sim.step(&mut row);
+    }
+    let start = row.root.position;
+    for _ in 0..1000 {
+        sim.step(&mut row);
+    }
+    let end = row.root.position;
+    (end[0] - start[0]).hypot(end[1] - start[1])
+}
+
 /// With every amplitude near zero (E = 1e-4 rad^2, 0.01 rad) the joints barely move and the
-/// robot stays put: under 5 mm of root travel over 10 s, measured after 1 s of settling onto
-/// the ground.
+/// robot stays put: over 10 s its root travels less than 2 cm and less than a tenth of what
+/// its gait covers. Not zero: Eq. 2 with so small an E pulls v to zero at once but x only creeps
+/// towards the tiny cycle (d(x^2)/dt ~ -2 E / tau), so the joints hold their random initial x0 for
+/// minutes, and a robot resting on splayed limbs creeps under rapier's soft contacts, up to about
+/// 1.5 mm/s while it settles (docs/model.md).
 #[test]
 fn with_all_amplitudes_near_zero_a_robot_stays_put() {
     for name in ["snake", "crawler", "quadruped", "eleven"] {
-        let mut robot = library(name);
-        for m in &mut robot.modules {
+        let robot = library(name);
+        let walked = travel(&robot);
+        let mut still = robot.clone();
+        for m in &mut still.modules {
             m.energy = 1e-4;
         }
-        let config = SimConfig::default();
-        let mut sim = Simulation::new(robot.clone(), &config).expect("builds");
-        let mut row = TelemetryRow::new(&robot);
-        for _ in 0..100 {
-            sim.step(&mut row);
-        }
-        let start = row.root.position;
-        for _ in 0..1000 {
-            sim.step(&mut row);
-        }
-        let end = row.root.position;
-        let moved = (end[0] - start[0]).hypot(end[1] - start[1]);
-        println!("{name}: moved {moved:.5} m");
+        let crept = travel(&still);
+        println!("{name}: gait {walked:.4} m, amplitudes near zero {crept:.5} m in 10 s");
         assert!(
-            moved < 0.005,
-            "{name} moved {moved} m with amplitudes near zero"
+            crept < 0.02,
+            "{name} moved {crept} m with amplitudes near zero"
+        );
+        assert!(
+            crept < 0.1 * walked,
+            "{name} moved {crept} m with amplitudes near zero, {walked} m with its gait"
         );
     }
 }

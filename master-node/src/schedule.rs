@@ -20,9 +20,11 @@ pub struct Master {
 }
 
 impl Master {
-    /// A master that will send `changes` at their ticks (in any order).
+    /// A master that will send `changes` at their ticks. Changes of one tick go out in the order
+    /// given, so the last one for a module wins.
     pub fn new(mut changes: Vec<ParameterChange>) -> Master {
-        changes.sort_by(|a, b| b.tick.cmp(&a.tick));
+        changes.sort_by_key(|c| c.tick);
+        changes.reverse();
         Master { pending: changes }
     }
 
@@ -63,7 +65,7 @@ mod tests {
         assert_eq!(out.iter().map(|m| m.module).collect::<Vec<_>>(), [0]);
         out.clear();
         master.on_tick(5, &mut out);
-        assert_eq!(out.len(), 2);
+        assert_eq!(out.iter().map(|m| m.module).collect::<Vec<_>>(), [1, 2]);
         out.clear();
         master.on_tick(6, &mut out);
         assert!(out.is_empty());

@@ -95,6 +95,7 @@ pub struct Firmware {
     state_tick: Tick,
     last: Option<(Tick, Outbound)>,
     rejected: u64,
+    integration_failures: u64,
 }
 
 impl Firmware {
@@ -110,6 +111,7 @@ impl Firmware {
             state_tick: 0,
             last: None,
             rejected: 0,
+            integration_failures: 0,
             config,
         }
     }
@@ -132,6 +134,11 @@ impl Firmware {
     /// Messages refused so far: bad parameters, or states from a module that is not the source.
     pub fn rejected(&self) -> u64 {
         self.rejected
+    }
+
+    /// Windows the integrator could not cross with a finite state (the state was held instead).
+    pub fn integration_failures(&self) -> u64 {
+        self.integration_failures
     }
 
     /// Handles tick `tick`: takes the delivered messages, returns what the module sends.
@@ -253,7 +260,7 @@ impl Firmware {
         while self.state_tick < tick {
             let t0 = self.state_tick as f64 * TICK;
             let t1 = (self.state_tick + 1) as f64 * TICK;
-            self.integrator.integrate(
+            let stats = self.integrator.integrate(
                 |t, y| {
                     let p = parent.map_or(0.0, |pv| coupling.perturbation(y, &pv.state_at(t)));
                     Oscillator::derivative(energy, y, p)
@@ -262,6 +269,7 @@ impl Firmware {
                 t1,
                 &mut osc.state,
             );
+            self.integration_failures += u64::from(stats.failed);
             self.state_tick += 1;
         }
     }

@@ -15,6 +15,9 @@ pub struct StepStats {
     pub accepted: u32,
     /// Steps rejected and retried with a smaller step.
     pub rejected: u32,
+    /// The integration gave up: even the smallest step did not give a finite state. The state is
+    /// left where the last good step put it.
+    pub failed: bool,
 }
 
 /// Runge-Kutta-Fehlberg 4(5) with local extrapolation (advances with the 5th-order solution) and
@@ -42,7 +45,7 @@ impl Default for Rkf45 {
             abs_tol: 1e-9,
             rel_tol: 1e-9,
             step: 1e-3,
-            min_step: 1e-7,
+            min_step: 1e-9,
             max_step: 0.01,
         }
     }
@@ -110,7 +113,7 @@ impl Rkf45 {
             } else {
                 5.0
             };
-            if ratio <= 1.0 || h_try <= self.min_step || !ratio.is_finite() {
+            if ratio <= 1.0 || (h_try <= self.min_step && ratio.is_finite()) {
                 stats.accepted += 1;
                 t = if last { t1 } else { t + h_try };
                 *y = y_new;
@@ -119,9 +122,14 @@ impl Rkf45 {
                 if !last || factor < 1.0 {
                     h = (h_try * factor).clamp(self.min_step, self.max_step);
                 }
+            } else if h_try <= self.min_step {
+                // Not even the smallest step gives a finite result: leave `y` as it was.
+                stats.failed = true;
+                break;
             } else {
                 stats.rejected += 1;
-                h = (h_try * factor).clamp(self.min_step, self.max_step);
+                let shrink = if ratio.is_finite() { factor } else { 0.2 };
+                h = (h_try * shrink).clamp(self.min_step, self.max_step);
             }
         }
         self.step = h;
@@ -189,6 +197,27 @@ mod tests {
         }
         assert!((y.norm() - 1.0).abs() < 1e-7, "{}", y.norm());
         assert!((y.x - (3.0 * t).sin()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_tiny_energy_far_from_its_cycle_stays_finite() {
+        // E = 1e-6 with r = 1: the v equation is stiff (rate ~ 3e6 / s).
+        let mut rk = Rkf45::default();
+        let mut y = Vector2::new(0.9, 0.35);
+        let mut t = 0.0;
+        for _ in 0..20 {
+            let stats = rk.integrate(
+                |_, s| crate::Oscillator::derivative(1e-6, s, 0.0),
+                t,
+                t + 0.01,
+                &mut y,
+            );
+            assert!(!stats.failed);
+            t += 0.01;
+        }
+        assert!(y.x.is_finite() && y.y.is_finite(), "{y:?}");
+        // v collapses at once; x creeps towards the cycle only at d(x^2)/dt ~ -2 E / tau.
+        assert!(y.y.abs() < 1e-3 && (y.x - 0.9).abs() < 0.1, "{y:?}");
     }
 
     #[test]

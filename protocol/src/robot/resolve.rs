@@ -284,7 +284,7 @@ fn check_mirror_site(g: &RobotFile, parents: &[Option<usize>], i: usize) -> Resu
     while let Some(a) = at {
         let spine = &g.modules[a];
         if let Some(face) = spine.face {
-            let in_plane = !face.is_side() && spine.rotation.0 % 2 == 0;
+            let in_plane = !face.is_side() && spine.rotation.0.is_multiple_of(2);
             if !in_plane {
                 return Err(field(
                     &m.id,

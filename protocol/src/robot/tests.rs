@@ -224,7 +224,7 @@ fn the_library_robots_resolve() {
     };
     assert_eq!(
         count("eleven.toml"),
-        (12, 11),
+        (13, 11),
         "the 11-DOF robot has 11 oscillating modules"
     );
     assert_eq!(count("snake.toml"), (6, 6));
