@@ -63,6 +63,18 @@ fn phase_errors(robot: &Robot, net: &CpgNetwork) -> Vec<(String, f64)> {
         .collect()
 }
 
+/// Runs `ticks` ticks and returns `module`'s oscillator x after each.
+fn x_trace(net: &mut CpgNetwork, module: usize, ticks: u64) -> Vec<f64> {
+    (0..ticks)
+        .map(|_| {
+            net.step();
+            net.firmwares()[module]
+                .oscillator()
+                .map_or(f64::NAN, |o| o.state.x)
+        })
+        .collect()
+}
+
 fn robot(text: &str) -> Robot {
     Robot::from_toml(text, None).expect("test robot is valid")
 }
@@ -72,12 +84,7 @@ fn an_unperturbed_oscillator_converges_to_amplitude_sqrt_e_and_a_2_s_period() {
     let single = robot("name = \"one\"\n[[module]]\nid = \"root\"\nenergy = 0.45\n");
     for seed in 0..8 {
         let mut net = CpgNetwork::new(&single, seed);
-        let mut xs = Vec::new();
-        for _ in 0..(10 * TICKS_PER_PERIOD) {
-            net.step();
-            let osc = net.firmwares()[0].oscillator().expect("root oscillates");
-            xs.push(osc.state.x);
-        }
+        let xs = x_trace(&mut net, 0, 10 * TICKS_PER_PERIOD);
         let last_period = &xs[xs.len() - TICKS_PER_PERIOD as usize..];
         let amplitude = last_period.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         assert!(
@@ -166,37 +173,21 @@ fn a_live_change_of_e_and_phi_settles_within_two_periods_without_a_jump_in_x() {
     let tree = robot(TREE);
     let tip = tree.index_of("tip").expect("exists");
     let mut net = CpgNetwork::new(&tree, 11);
-    let mut steady_step = 0.0f64;
-    let mut last_x = 0.0;
-    for k in 0..(6 * TICKS_PER_PERIOD) {
-        net.step();
-        let x = net.firmwares()[tip]
-            .oscillator()
-            .expect("oscillates")
-            .state
-            .x;
-        if k >= 5 * TICKS_PER_PERIOD {
-            steady_step = steady_step.max((x - last_x).abs());
-        }
-        last_x = x;
-    }
+    let before = x_trace(&mut net, tip, 6 * TICKS_PER_PERIOD);
     let (new_energy, new_phase) = (0.15, 2.0);
     net.send_parameters(ParameterMessage {
         module: tip as u32,
         energy: new_energy,
         phase: new_phase,
     });
-    let mut worst_step = 0.0f64;
-    for _ in 0..(2 * TICKS_PER_PERIOD) {
-        net.step();
-        let x = net.firmwares()[tip]
-            .oscillator()
-            .expect("oscillates")
-            .state
-            .x;
-        worst_step = worst_step.max((x - last_x).abs());
-        last_x = x;
-    }
+    let after = x_trace(&mut net, tip, 2 * TICKS_PER_PERIOD);
+    let largest_step = |xs: &[f64]| {
+        xs.windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let steady_step = largest_step(&before[(5 * TICKS_PER_PERIOD) as usize..]);
+    let worst_step = largest_step(&[&before[before.len() - 1..], &after[..]].concat());
     // x is continuous: no tick moves it more than a tick of the old, larger gait did.
     assert!(
         worst_step <= steady_step * 1.05,
