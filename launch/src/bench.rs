@@ -8,7 +8,7 @@
 //! - the full in-process sim: firmware, master, in-memory bus, physics and the telemetry CSV.
 
 use crate::simulation::{SimConfig, Simulation};
-use crate::telemetry::{TelemetryRow, TelemetryWriter};
+use physics_server::telemetry::TelemetryWriter;
 use physics_server::{BuildError, RobotWorld};
 use protocol::Robot;
 use protocol::units::TICK;
@@ -70,14 +70,13 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
     let mut full = f64::MAX;
     for r in 0..repeat {
         let mut sim = Simulation::new(robot.clone(), &config)?;
-        let mut row = TelemetryRow::new(robot);
         let sink = std::io::BufWriter::new(std::io::sink());
         let mut writer = TelemetryWriter::new(sink, robot).ok();
         let started = Instant::now();
         for _ in 0..ticks {
-            sim.step(&mut row);
+            let row = sim.step();
             if let Some(w) = writer.as_mut() {
-                let _ = w.write(&row);
+                let _ = w.write(row);
             }
             if r == 0 {
                 setpoints.push(row.targets.clone());

@@ -15,9 +15,13 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a robot in one process (lockstep, in-memory bus) and write a run directory.
+    /// Run a scenario (or a robot file) in one process (lockstep, in-memory bus).
     Sim(SimArgs),
-    /// Validate a robot file and say what is wrong with it.
+    /// Run a scenario as processes: one per module, a master, a physics server, over iceoryx2.
+    Run(RunArgs),
+    /// List live runs and their processes.
+    Ps,
+    /// Validate robot and scenario files and say what is wrong with them.
     Check(CheckArgs),
     /// Measure simulation speed: physics alone against the full in-process sim.
     Bench(BenchArgs),
@@ -26,14 +30,33 @@ pub enum Command {
 /// `yamor sim`.
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// The robot file (TOML).
-    pub robot: PathBuf,
-    /// Simulated duration, s.
-    #[arg(long, default_value_t = 20.0)]
-    pub duration: f64,
-    /// Seed of the oscillators' random initial states.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// A scenario file, or a robot file (run for 20 s with seed 0 unless told otherwise).
+    pub file: PathBuf,
+    /// Simulated duration, s (overrides the scenario's).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Seed of the oscillators' random initial states (overrides the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run directory to write; default runs/<robot>-seed<N>-<unix time>.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// `yamor run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scenario file (or a robot file).
+    pub file: PathBuf,
+    /// Simulated duration, s (overrides the scenario's).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Seed of the oscillators' random initial states (overrides the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Pace ticks to the wall clock (10 ms) instead of lockstep.
+    #[arg(long)]
+    pub realtime: bool,
     /// Run directory to write; default runs/<robot>-seed<N>-<unix time>.
     #[arg(long)]
     pub out: Option<PathBuf>,

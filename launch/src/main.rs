@@ -3,11 +3,16 @@
 use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use launch::cli::{BenchArgs, CheckArgs, Cli, Command, SimArgs};
+use launch::bench;
+use launch::cli::{BenchArgs, CheckArgs, Cli, Command, RunArgs, SimArgs};
+use launch::input::{self, Overrides};
+use launch::run::run_processes;
 use launch::sim::run_sim;
-use launch::{SimConfig, bench};
+use launch::supervisor::{PsTable, list_runs, registry};
+use physics_server::summary::Summary;
+use protocol::scenario::Scenario;
 use protocol::{Robot, Role};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 fn main() -> std::process::ExitCode {
@@ -21,6 +26,8 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(args) => sim(args),
+        Command::Run(args) => run(args),
+        Command::Ps => ps(),
         Command::Check(args) => check(args),
         Command::Bench(args) => bench_command(args),
     };
@@ -33,25 +40,28 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn sim(args: SimArgs) -> Result<()> {
-    let robot = Robot::load(&args.robot)?;
-    let out = args.out.unwrap_or_else(|| {
+fn default_out(scenario: &Scenario, out: Option<PathBuf>) -> PathBuf {
+    out.unwrap_or_else(|| {
         let now = SystemTime::now()
             .duration_since(UNIX_EPOCH)
             .map_or(0, |d| d.as_secs());
-        PathBuf::from("runs").join(format!("{}-seed{}-{now}", robot.name, args.seed))
-    });
-    let config = SimConfig {
-        seed: args.seed,
-        ..SimConfig::default()
-    };
-    let progress = ProgressBar::new(0).with_style(
-        ProgressStyle::with_template("{spinner} sim {bar:30} {percent}% ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    tracing::info!(robot = %robot.name, modules = robot.len(), out = %out.display(), "sim");
-    let summary = run_sim(robot, &args.robot, &config, args.duration, &out, &progress)
-        .with_context(|| format!("yamor sim {}", args.robot.display()))?;
+        PathBuf::from("runs").join(format!(
+            "{}-seed{}-{now}",
+            scenario.robot.name, scenario.file.seed
+        ))
+    })
+}
+
+fn progress_bar(what: &str) -> ProgressBar {
+    ProgressBar::new(0).with_style(
+        ProgressStyle::with_template(&format!(
+            "{{spinner}} {what} {{bar:30}} {{percent}}% ({{eta}} left)"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    )
+}
+
+fn report(summary: &Summary, out: &Path) {
     println!(
         "mean forward speed {:.4} m/s (settled {:.4} m/s, ground-plane {:.4} m/s) over {} s; \
          {:.1}x real time; run directory {}",
@@ -62,12 +72,83 @@ fn sim(args: SimArgs) -> Result<()> {
         summary.speed_up,
         out.display()
     );
+    if let (Some(p50), Some(p99)) = (summary.tick_jitter_p50_ms, summary.tick_jitter_p99_ms) {
+        println!("tick jitter p50 {p50:.3} ms, p99 {p99:.3} ms");
+    }
+}
+
+fn sim(args: SimArgs) -> Result<()> {
+    let overrides = Overrides {
+        duration: args.duration,
+        seed: args.seed,
+        realtime: false,
+    };
+    let scenario = input::load(&args.file, overrides)?;
+    let out = default_out(&scenario, args.out);
+    tracing::info!(robot = %scenario.robot.name, modules = scenario.robot.len(), out = %out.display(), "sim");
+    let scenario_file = input::is_scenario(&args.file).then_some(args.file.as_path());
+    let summary = run_sim(&scenario, scenario_file, &out, &progress_bar("sim"))
+        .with_context(|| format!("yamor sim {}", args.file.display()))?;
+    report(&summary, &out);
+    Ok(())
+}
+
+fn run(args: RunArgs) -> Result<()> {
+    let overrides = Overrides {
+        duration: args.duration,
+        seed: args.seed,
+        realtime: args.realtime,
+    };
+    let scenario = input::load(&args.file, overrides)?;
+    let out = default_out(&scenario, args.out);
+    tracing::info!(
+        robot = %scenario.robot.name,
+        processes = scenario.robot.len() + 2,
+        out = %out.display(),
+        "run"
+    );
+    let result = run_processes(&scenario, &args.file, &out, &progress_bar("run"))
+        .with_context(|| format!("yamor run {}", args.file.display()))?;
+    report(&result.summary, &out);
+    println!(
+        "{} processes; logs in {}",
+        result.outcome.exits.len(),
+        out.join("logs").display()
+    );
+    Ok(())
+}
+
+fn ps() -> Result<()> {
+    let runs = list_runs(&registry::default_dir());
+    if runs.is_empty() {
+        println!("no live runs");
+    } else {
+        print!("{}", PsTable(&runs));
+    }
     Ok(())
 }
 
 fn check(args: CheckArgs) -> Result<()> {
     let mut bad = 0;
     for file in &args.files {
+        if input::is_scenario(file) {
+            match Scenario::load(file) {
+                Ok(s) => println!(
+                    "{}: ok: scenario of robot '{}', {} s, seed {}, {:?}, {} changes",
+                    file.display(),
+                    s.robot.name,
+                    s.file.duration,
+                    s.file.seed,
+                    s.file.clock,
+                    s.file.changes.len()
+                ),
+                Err(e) => {
+                    println!("{e}");
+                    bad += 1;
+                }
+            }
+            continue;
+        }
         match Robot::load(file) {
             Ok(robot) => {
                 let rigid = robot

@@ -3,11 +3,14 @@
 //! ```text
 //! DIR/run.toml        what was run (command, robot file, seed, duration)
 //! DIR/robot.toml      the resolved robot (the phenotype, mirrors expanded), loadable by yamor sim
+//! DIR/scenario.toml   the resolved scenario (robot = robot.toml), what the processes load
 //! DIR/telemetry.csv   one row per tick, flushed as it is written
 //! DIR/summary.toml    mean speeds and timing, written at the end
 //! ```
 
+use physics_server::summary::Summary;
 use protocol::Robot;
+use protocol::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::fs::{self, File};
 use std::io::BufWriter;
@@ -31,44 +34,17 @@ pub enum RunDirError {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunInfo {
-    /// The yamor command (`sim`).
+    /// The yamor command (`sim` or `run`).
     pub command: String,
+    /// The scenario file as given, if the run came from one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario_file: Option<PathBuf>,
     /// The robot file as given.
     pub robot_file: PathBuf,
     /// Seed of the oscillators' initial states.
     pub seed: u64,
     /// Simulated duration asked for, s.
     pub duration: f64,
-}
-
-/// What a run measured, as written to `summary.toml`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Summary {
-    /// The robot's name.
-    pub robot: String,
-    /// Seed of the oscillators' initial states.
-    pub seed: u64,
-    /// Ticks run.
-    pub ticks: u64,
-    /// Simulated time, s.
-    pub duration: f64,
-    /// Root displacement along the world x axis (the robot's initial heading) over the run,
-    /// divided by its duration, m/s.
-    pub mean_forward_speed: f64,
-    /// The same over the second half of the run, after the CPG has locked, m/s.
-    pub settled_forward_speed: f64,
-    /// Distance between the root's start and end points in the ground plane over the duration,
-    /// m/s (the paper's fitness measure, over the whole run).
-    pub ground_speed: f64,
-    /// Root position in the ground plane at the start, m.
-    pub start: [f64; 2],
-    /// Root position in the ground plane at the end, m.
-    pub end: [f64; 2],
-    /// Wall-clock time of the run, s.
-    pub wall_seconds: f64,
-    /// Simulated seconds per wall-clock second.
-    pub speed_up: f64,
 }
 
 /// A run directory being written.
@@ -108,6 +84,15 @@ impl RunDir {
         self.write_toml("robot.toml", &robot.to_explicit_file())
     }
 
+    /// Writes the resolved scenario to `scenario.toml`, its robot being `robot.toml` beside it:
+    /// what every process of a multi-process run loads.
+    pub fn write_scenario(&self, scenario: &Scenario) -> Result<(), RunDirError> {
+        self.write_toml(
+            "scenario.toml",
+            &scenario.resolved_file(Path::new("robot.toml")),
+        )
+    }
+
     /// Writes `summary.toml`.
     pub fn write_summary(&self, summary: &Summary) -> Result<(), RunDirError> {
         self.write_toml("summary.toml", summary)
@@ -128,11 +113,4 @@ impl RunDir {
         })?;
         fs::write(&path, text).map_err(|source| RunDirError::Io { path, source })
     }
-}
-
-/// Reads a run's `summary.toml`.
-pub fn read_summary(dir: &Path) -> Result<Summary, String> {
-    let path = dir.join("summary.toml");
-    let text = fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }

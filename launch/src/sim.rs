@@ -1,11 +1,12 @@
 //! `yamor sim`: run a robot in one process and write its run directory.
 
-use crate::run_dir::{RunDir, RunDirError, RunInfo, Summary};
+use crate::run_dir::{RunDir, RunDirError, RunInfo};
 use crate::simulation::{SimConfig, Simulation};
-use crate::telemetry::{TelemetryRow, TelemetryWriter};
 use indicatif::ProgressBar;
 use physics_server::BuildError;
-use protocol::Robot;
+use physics_server::summary::{Summary, Track};
+use physics_server::telemetry::TelemetryWriter;
+use protocol::scenario::Scenario;
 use protocol::units::TICK;
 use std::path::Path;
 use std::time::Instant;
@@ -37,39 +38,40 @@ pub fn ticks_for(duration: f64) -> Result<u64, SimError> {
     Ok((duration / TICK).round().max(1.0) as u64)
 }
 
-/// Runs `robot` for `duration` s, writing the run directory `out`. Returns the summary.
+/// Runs `scenario` in one process, writing the run directory `out`. Returns the summary.
 pub fn run_sim(
-    robot: Robot,
-    robot_file: &Path,
-    config: &SimConfig,
-    duration: f64,
+    scenario: &Scenario,
+    scenario_file: Option<&Path>,
     out: &Path,
     progress: &ProgressBar,
 ) -> Result<Summary, SimError> {
-    let ticks = ticks_for(duration)?;
+    let ticks = ticks_for(scenario.file.duration)?;
+    let config = SimConfig::from_scenario(scenario);
+    let robot = scenario.robot.clone();
     let dir = RunDir::create(out)?;
     dir.write_info(&RunInfo {
         command: "sim".into(),
-        robot_file: robot_file.to_path_buf(),
+        scenario_file: scenario_file.map(Path::to_path_buf),
+        robot_file: scenario.robot_path.clone(),
         seed: config.seed,
-        duration,
+        duration: scenario.file.duration,
     })?;
     dir.write_robot(&robot)?;
+    dir.write_scenario(scenario)?;
     let telemetry_path = dir.path().join("telemetry.csv");
     let io_error = |source| SimError::Telemetry {
         path: telemetry_path.clone(),
         source,
     };
     let mut writer = TelemetryWriter::new(dir.telemetry_file()?, &robot).map_err(io_error)?;
-    let mut sim = Simulation::new(robot, config)?;
-    let mut row = TelemetryRow::new(sim.robot());
+    let mut sim = Simulation::new(robot, &config)?;
     let started = Instant::now();
     let start = sim.world().root_pose().position;
     let mut half = start;
     progress.set_length(ticks);
     for k in 0..ticks {
-        sim.step(&mut row);
-        writer.write(&row).map_err(io_error)?;
+        let row = sim.step();
+        writer.write(row).map_err(io_error)?;
         if k == ticks / 2 {
             half = row.root.position;
         }
@@ -81,21 +83,13 @@ pub fn run_sim(
     writer.finish().map_err(io_error)?;
     let end = sim.world().root_pose().position;
     let wall = started.elapsed().as_secs_f64();
-    let simulated = ticks as f64 * TICK;
-    let second_half = simulated - (ticks / 2) as f64 * TICK;
-    let summary = Summary {
-        robot: sim.robot().name.clone(),
-        seed: config.seed,
+    let summary = Summary::new(
+        &sim.robot().name,
+        config.seed,
         ticks,
-        duration: simulated,
-        mean_forward_speed: (end[0] - start[0]) / simulated,
-        settled_forward_speed: (end[0] - half[0]) / second_half,
-        ground_speed: (end[0] - start[0]).hypot(end[1] - start[1]) / simulated,
-        start: [start[0], start[1]],
-        end: [end[0], end[1]],
-        wall_seconds: wall,
-        speed_up: simulated / wall.max(1e-9),
-    };
+        Track { start, half, end },
+        wall,
+    );
     dir.write_summary(&summary)?;
     Ok(summary)
 }

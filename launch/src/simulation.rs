@@ -9,12 +9,13 @@
 //! Messages sent during tick k are delivered at tick k + 1. The multi-process run follows the same
 //! steps with the same library code, over iceoryx2 instead of [`CpgNetwork`]'s in-memory queues.
 
-use crate::telemetry::TelemetryRow;
 use master_node::{Master, ParameterChange};
 use module_node::CpgNetwork;
-use physics_server::{BuildError, RobotWorld, WorldConfig};
+use physics_server::telemetry::TelemetryRow;
+use physics_server::{BuildError, RobotWorld, ServerCore, WorldConfig};
 use protocol::Robot;
 use protocol::message::{ParameterMessage, Tick};
+use protocol::scenario::Scenario;
 use protocol::units::TICK;
 
 /// What a simulation is run with besides the robot.
@@ -31,23 +32,35 @@ pub struct SimConfig {
 /// A robot, its firmware and its world, advancing one tick at a time.
 pub struct Simulation {
     robot: Robot,
-    world: RobotWorld,
+    core: ServerCore,
     cpg: CpgNetwork,
     master: Master,
-    tick: Tick,
     sent: Vec<ParameterMessage>,
+}
+
+impl SimConfig {
+    /// The configuration a scenario asks for.
+    pub fn from_scenario(scenario: &Scenario) -> SimConfig {
+        SimConfig {
+            seed: scenario.file.seed,
+            world: WorldConfig::default(),
+            changes: scenario
+                .parameter_changes()
+                .into_iter()
+                .map(|(tick, message)| ParameterChange { tick, message })
+                .collect(),
+        }
+    }
 }
 
 impl Simulation {
     /// Builds the world and the firmware of every module at tick 0.
     pub fn new(robot: Robot, config: &SimConfig) -> Result<Simulation, BuildError> {
-        let world = RobotWorld::build(&robot, &config.world)?;
         Ok(Simulation {
+            core: ServerCore::new(&robot, &config.world)?,
             cpg: CpgNetwork::new(&robot, config.seed),
             master: Master::new(config.changes.clone()),
-            world,
             robot,
-            tick: 0,
             sent: Vec::new(),
         })
     }
@@ -59,7 +72,7 @@ impl Simulation {
 
     /// The physics world.
     pub fn world(&self) -> &RobotWorld {
-        &self.world
+        self.core.world()
     }
 
     /// The module firmwares.
@@ -69,36 +82,28 @@ impl Simulation {
 
     /// The next tick to run.
     pub fn tick(&self) -> Tick {
-        self.tick
+        self.core.tick()
     }
 
     /// Simulated time at the start of the next tick, s.
     pub fn time(&self) -> f64 {
-        self.tick as f64 * TICK
+        self.core.tick() as f64 * TICK
     }
 
-    /// Runs one tick and fills `row` with its record: the state at the tick's start and the
-    /// commands issued during it.
-    pub fn step(&mut self, row: &mut TelemetryRow) {
-        let tick = self.tick;
-        row.tick = tick;
-        row.time = tick as f64 * TICK;
-        row.root = self.world.root_pose();
-        self.world.joint_angles(&mut row.angles);
-        let outbound = self.cpg.step();
-        for (i, out) in outbound.iter().enumerate() {
-            let sp = out.setpoint;
-            self.world.set_setpoint(i, sp.target, sp.rate);
-            row.targets[i] = sp.target;
-            row.x[i] = sp.x;
-            row.v[i] = sp.v;
+    /// Runs one tick and returns its record: the state at the tick's start and the commands
+    /// issued during it.
+    pub fn step(&mut self) -> &TelemetryRow {
+        let tick = self.core.tick();
+        self.core.begin_tick();
+        for (i, out) in self.cpg.step().iter().enumerate() {
+            self.core.apply(i, &out.setpoint);
         }
         self.sent.clear();
         self.master.on_tick(tick, &mut self.sent);
         for &p in &self.sent {
             self.cpg.send_parameters(p);
         }
-        self.world.step_tick();
-        self.tick += 1;
+        self.core.finish_tick();
+        self.core.row()
     }
 }

@@ -1,7 +1,7 @@
 //! The in-process simulation: determinism, and the library robots' gaits.
 
-use launch::telemetry::{TelemetryRow, TelemetryWriter};
 use launch::{SimConfig, Simulation};
+use physics_server::telemetry::TelemetryWriter;
 use protocol::Robot;
 use std::path::Path;
 
@@ -19,11 +19,9 @@ fn telemetry(robot: &Robot, seed: u64, ticks: u64) -> String {
         ..SimConfig::default()
     };
     let mut sim = Simulation::new(robot.clone(), &config).expect("builds");
-    let mut row = TelemetryRow::new(robot);
     let mut writer = TelemetryWriter::new(Vec::new(), robot).expect("header");
     for _ in 0..ticks {
-        sim.step(&mut row);
-        writer.write(&row).expect("in memory");
+        writer.write(sim.step()).expect("in memory");
     }
     String::from_utf8(writer.finish().expect("in memory")).expect("utf-8")
 }
@@ -35,11 +33,10 @@ fn settled_speed(robot: &Robot, seed: u64, seconds: f64) -> (f64, f64) {
         ..SimConfig::default()
     };
     let mut sim = Simulation::new(robot.clone(), &config).expect("builds");
-    let mut row = TelemetryRow::new(robot);
     let ticks = (seconds * 100.0) as u64;
     let mut half = [0.0; 3];
     for k in 0..ticks {
-        sim.step(&mut row);
+        let row = sim.step();
         if k == ticks / 2 {
             half = row.root.position;
         }
@@ -91,15 +88,14 @@ fn every_library_robot_walks_forward_with_its_gait() {
 /// Root travel in the ground plane between 1 s (after settling onto the ground) and 11 s, m.
 fn travel(robot: &Robot) -> f64 {
     let mut sim = Simulation::new(robot.clone(), &SimConfig::default()).expect("builds");
-    let mut row = TelemetryRow::new(robot);
     for _ in 0..100 {
-        sim.step(&mut row);
+        sim.step();
     }
-    let start = row.root.position;
+    let start = sim.world().root_pose().position;
     for _ in 0..1000 {
-        sim.step(&mut row);
+        sim.step();
     }
-    let end = row.root.position;
+    let end = sim.world().root_pose().position;
     (end[0] - start[0]).hypot(end[1] - start[1])
 }
 

@@ -4,6 +4,7 @@
 //! the lockstep protocol and sending scripted [`ParameterChange`]s; Powell's method, Brent's line
 //! search and the fitness estimator join it in later work.
 
+pub mod node;
 mod schedule;
 
 pub use schedule::{Master, ParameterChange};

@@ -13,6 +13,7 @@ mod firmware;
 mod initial;
 mod integrator;
 mod network;
+pub mod node;
 mod oscillator;
 mod parent;
 

@@ -31,12 +31,17 @@
 
 mod assemble;
 mod config;
+mod core;
 mod error;
 mod layout;
+pub mod node;
 mod servo;
+pub mod summary;
+pub mod telemetry;
 mod world;
 
 pub use config::{ServoConfig, WorldConfig};
+pub use core::ServerCore;
 pub use error::BuildError;
 pub use protocol::pose::Pose;
 pub use world::RobotWorld;

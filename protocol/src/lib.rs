@@ -6,10 +6,13 @@
 //! - [`message`]: what modules, the master and the physics server say to each other.
 //! - [`units`]: the CPG's fixed constants (paper Table I).
 
+pub mod bus;
 pub mod geometry;
 pub mod message;
 pub mod pose;
 pub mod robot;
+pub mod scenario;
+pub mod signals;
 pub mod units;
 
 pub use geometry::{Face, QuarterTurn};

@@ -5,14 +5,16 @@
 //! in-memory bus. A message sent during tick k is delivered at tick k + 1 at the earliest.
 
 use crate::robot::ModuleIndex;
+use iceoryx2::prelude::ZeroCopySend;
 
 /// Tick number: tick k starts at simulated time k * 10 ms.
 pub type Tick = u64;
 
 /// The state (x, v) of one oscillator, sent to the children of its module every tick and relayed
 /// unchanged by rigid modules.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
+#[type_name("yamor::StateMessage")]
 pub struct StateMessage {
     /// The module whose oscillator this is (not the relaying module).
     pub origin: u32,
@@ -25,8 +27,9 @@ pub struct StateMessage {
 }
 
 /// A module's servo command for one tick, with what the module knows of its own oscillator.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
+#[type_name("yamor::SetpointMessage")]
 pub struct SetpointMessage {
     /// Target joint angle at the start of the tick, rad.
     pub target: f64,
@@ -41,8 +44,9 @@ pub struct SetpointMessage {
 }
 
 /// New CPG parameters for one module, from the master. They take effect without a reset.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
+#[type_name("yamor::ParameterMessage")]
 pub struct ParameterMessage {
     /// The module addressed.
     pub module: u32,

@@ -1,7 +1,11 @@
 //! Poses of bodies in the world frame, as the physics server reports them.
 
+use iceoryx2::prelude::ZeroCopySend;
+
 /// A rigid pose in the world frame (`z` up, the ground is the plane `z = 0`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("yamor::Pose")]
 pub struct Pose {
     /// Position, m.
     pub position: [f64; 3],

@@ -1,8 +1,8 @@
 //! The per-tick telemetry record and its CSV file.
 
-use physics_server::Pose;
 use protocol::Robot;
 use protocol::message::Tick;
+use protocol::pose::Pose;
 use std::io::{self, Write};
 
 /// One tick's record. Angles and targets per module, oscillator states for modules that run one.

@@ -1,0 +1,65 @@
+//! What `yamor sim`, `run` and `check` accept: a scenario file, or a robot file that is run as a
+//! plain scenario. A file with a top-level `robot` key is a scenario.
+
+use protocol::Robot;
+use protocol::robot::RobotError;
+use protocol::scenario::{ClockMode, Scenario, ScenarioError};
+use std::path::Path;
+
+/// The input could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("--duration: {0} s is not a duration in (0, {max}]", max = protocol::scenario::MAX_DURATION)]
+    Duration(f64),
+}
+
+/// Whether the file at `path` is a scenario (it has a top-level `robot` key). Unreadable or
+/// malformed files count as robot files, whose loader reports the problem.
+pub fn is_scenario(path: &Path) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| text.parse::<toml::Table>().ok())
+        .is_some_and(|table| table.contains_key("robot"))
+}
+
+/// Overrides from the command line.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
+    /// Simulated duration, s.
+    pub duration: Option<f64>,
+    /// Seed of the initial oscillator states.
+    pub seed: Option<u64>,
+    /// Run in real time.
+    pub realtime: bool,
+}
+
+/// Loads a scenario, or a robot file as a scenario (20 s, seed 0 unless overridden).
+pub fn load(path: &Path, overrides: Overrides) -> Result<Scenario, InputError> {
+    let mut scenario = if is_scenario(path) {
+        Scenario::load(path)?
+    } else {
+        let robot = Robot::load(path)?;
+        Scenario::for_robot(robot, path.to_path_buf(), 20.0, 0)?
+    };
+    let mut file = scenario.file.clone();
+    if let Some(d) = overrides.duration {
+        if !(d.is_finite() && d > 0.0 && d <= protocol::scenario::MAX_DURATION) {
+            return Err(InputError::Duration(d));
+        }
+        file.duration = d;
+    }
+    if let Some(s) = overrides.seed {
+        file.seed = s;
+    }
+    if overrides.realtime {
+        file.clock = ClockMode::Realtime;
+    }
+    if file != scenario.file {
+        scenario = Scenario::new(file, scenario.robot_path, scenario.robot, path)?;
+    }
+    Ok(scenario)
+}

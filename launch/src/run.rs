@@ -1,0 +1,169 @@
+//! `yamor run`: the multi-process run. One `module-node` process per module, one `master-node`,
+//! one `physics-server`, over iceoryx2 in the run's private domain, supervised to the end.
+
+use crate::run_dir::{RunDir, RunDirError, RunInfo};
+use crate::supervisor::{
+    ProcessSpec, Role, RunOutcome, RunPlan, SuperviseError, SupervisorEvent, supervise,
+};
+use indicatif::ProgressBar;
+use physics_server::summary::Summary;
+use protocol::scenario::Scenario;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+/// The three process binaries, which `cargo build` puts next to `yamor`.
+pub const BINARIES: [&str; 3] = ["physics-server", "master-node", "module-node"];
+
+/// `yamor run` failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(
+        "{name} not found in {dir}: build the whole workspace (cargo build --release) so that \
+         the process binaries sit next to yamor"
+    )]
+    MissingBinary { name: &'static str, dir: PathBuf },
+    #[error("cannot locate the yamor binary: {0}")]
+    CurrentExe(String),
+    #[error(transparent)]
+    RunDir(#[from] RunDirError),
+    #[error(transparent)]
+    Supervise(#[from] SuperviseError),
+    #[error("the physics server failed ({status}); see {log}")]
+    ServerFailed { status: String, log: PathBuf },
+    #[error("the run ended without a summary: {0}")]
+    NoSummary(String),
+}
+
+/// A fresh run id: wall-clock nanoseconds mixed with the process id, never 0.
+pub fn new_run_id() -> u64 {
+    let nanos = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    let mixed = (nanos ^ (u64::from(std::process::id()) << 40)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    (mixed >> 16).max(1)
+}
+
+/// Where the process binaries are: beside the running `yamor`.
+pub fn binary_dir() -> Result<PathBuf, RunError> {
+    let exe = std::env::current_exe().map_err(|e| RunError::CurrentExe(e.to_string()))?;
+    let dir = exe
+        .parent()
+        .ok_or_else(|| RunError::CurrentExe(exe.display().to_string()))?
+        .to_path_buf();
+    for name in BINARIES {
+        if !dir.join(name).is_file() {
+            return Err(RunError::MissingBinary { name, dir });
+        }
+    }
+    Ok(dir)
+}
+
+/// The processes of a run of `scenario` in `run_dir`: the physics server (the clock), the
+/// master, and one module process per module.
+pub fn plan(scenario: &Scenario, run_id: u64, run_dir: &Path, binaries: &Path) -> RunPlan {
+    let mut processes = vec![
+        ProcessSpec::new(
+            "physics-server",
+            binaries.join("physics-server"),
+            Role::Clock,
+        ),
+        ProcessSpec::new("master", binaries.join("master-node"), Role::Participant),
+    ];
+    for i in 0..scenario.robot.len() {
+        processes.push(
+            ProcessSpec::new(
+                format!("module-{i}"),
+                binaries.join("module-node"),
+                Role::Participant,
+            )
+            .args(["--module".to_string(), i.to_string()]),
+        );
+    }
+    RunPlan::new(run_id, run_dir, processes)
+}
+
+/// What a multi-process run produced.
+#[derive(Debug)]
+pub struct RunResult {
+    /// The physics server's summary.
+    pub summary: Summary,
+    /// How every process ended.
+    pub outcome: RunOutcome,
+}
+
+/// Runs `scenario` as processes, writing the run directory `out`.
+pub fn run_processes(
+    scenario: &Scenario,
+    scenario_file: &Path,
+    out: &Path,
+    progress: &ProgressBar,
+) -> Result<RunResult, RunError> {
+    let binaries = binary_dir()?;
+    let dir = RunDir::create(out)?;
+    dir.write_info(&RunInfo {
+        command: "run".into(),
+        scenario_file: Some(scenario_file.to_path_buf()),
+        robot_file: scenario.robot_path.clone(),
+        seed: scenario.file.seed,
+        duration: scenario.file.duration,
+    })?;
+    dir.write_robot(&scenario.robot)?;
+    dir.write_scenario(scenario)?;
+    let run_id = new_run_id();
+    let plan = plan(scenario, run_id, dir.path(), &binaries);
+    progress.set_length(scenario.ticks());
+    let done = Arc::new(AtomicBool::new(false));
+    let watcher = watch_progress(
+        dir.path().join("telemetry.csv"),
+        progress.clone(),
+        done.clone(),
+    );
+    let outcome = supervise(&plan, |event| match event {
+        SupervisorEvent::Exited(exit) if !exit.success() => {
+            tracing::warn!(name = %exit.name, pid = exit.pid, "process ended: {exit:?}");
+        }
+        SupervisorEvent::Started { name, pid, .. } => tracing::debug!(%name, pid, "started"),
+        _ => {}
+    });
+    done.store(true, Ordering::SeqCst);
+    let _ = watcher.join();
+    progress.finish_and_clear();
+    let outcome = outcome?;
+    let summary = Summary::read(dir.path());
+    if !outcome.clock.success() {
+        return Err(RunError::ServerFailed {
+            status: format!("{:?}", outcome.clock),
+            log: dir.path().join("logs/physics-server.log"),
+        });
+    }
+    let summary = summary.map_err(RunError::NoSummary)?;
+    Ok(RunResult { summary, outcome })
+}
+
+/// Follows the telemetry file's length to move the progress bar.
+fn watch_progress(
+    telemetry: PathBuf,
+    progress: ProgressBar,
+    done: Arc<AtomicBool>,
+) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        use std::io::{Read, Seek, SeekFrom};
+        let (mut offset, mut lines) = (0u64, 0u64);
+        let mut buffer = Vec::new();
+        while !done.load(Ordering::SeqCst) {
+            if let Ok(mut file) = std::fs::File::open(&telemetry)
+                && file.seek(SeekFrom::Start(offset)).is_ok()
+            {
+                buffer.clear();
+                if let Ok(n) = file.read_to_end(&mut buffer) {
+                    offset += n as u64;
+                    lines += buffer.iter().filter(|b| **b == b'\n').count() as u64;
+                    progress.set_position(lines.saturating_sub(1));
+                }
+            }
+            std::thread::sleep(Duration::from_millis(250));
+        }
+    })
+}

@@ -1,0 +1,133 @@
+//! The process supervisor of `yamor run`: starts the processes of one run, supervises them and
+//! always cleans up (vocabulary after dora-rs: restart policy, stop ladder, per-node logs).
+//!
+//! - [`spec`]: what to run ([`RunPlan`], [`ProcessSpec`], [`Role`], [`RestartPolicy`],
+//!   [`StopLadder`]).
+//! - `child`: spawning, environment, process groups, log piping into `<run_dir>/logs/<name>.log`.
+//! - `run` and `ladder`: watching the run, restarts, and the stop ladder
+//!   (grace, SIGTERM, term, SIGKILL, reap).
+//! - [`registry`]: the live-run registry behind `yamor ps` ([`list_runs`], [`PsTable`]).
+//! - [`bus`]: the run's own iceoryx2 domain and its removal ([`BusDomain`]).
+//!
+//! [`supervise`] blocks: it runs its own single-threaded tokio runtime, so callers need none.
+//! Whatever happens after the plan was accepted (a clean end, a crashed Clock, a failed spawn,
+//! Ctrl-C, a panic in the event callback), every child is stopped, and the run's bus resources
+//! and registry entry are removed before it returns or unwinds.
+
+pub mod bus;
+mod child;
+pub mod error;
+mod ladder;
+pub mod outcome;
+pub mod registry;
+mod run;
+pub mod spec;
+mod wake;
+
+pub use bus::BusDomain;
+pub use error::{SpawnError, SuperviseError};
+pub use outcome::{ExitHow, ProcessExit, RunOutcome, SupervisorEvent};
+pub use registry::{LiveProcess, LiveRun, PsTable, RegistryError, list_runs};
+pub use spec::{PlanError, ProcessSpec, RestartPolicy, Role, RunPlan, StopLadder};
+pub use wake::StopHandle;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Environment of every child: the run's iceoryx2 shm prefix (`cfg.global.prefix`).
+pub const ENV_BUS_PREFIX: &str = "YAMOR_BUS_PREFIX";
+/// Environment of every child: the run's iceoryx2 root folder (`cfg.global.set_root_path`).
+pub const ENV_BUS_ROOT: &str = "YAMOR_BUS_ROOT";
+/// Environment of every child: the run id (decimal).
+pub const ENV_RUN_ID: &str = "YAMOR_RUN_ID";
+/// Environment of every child: the run directory.
+pub const ENV_RUN_DIR: &str = "YAMOR_RUN_DIR";
+
+/// Runs `plan` to its end and cleans up; `on_event` hears of every start, exit and signal.
+///
+/// The run ends when the Clock process exits, or when SIGINT/SIGTERM reaches this process: then
+/// the Clock gets SIGINT first and `plan.stop.grace` to end the run itself. Either way the stop
+/// ladder follows for whatever still runs. A participant's death does not end the run.
+///
+/// Installs process-wide SIGINT/SIGTERM handlers (tokio's), which stay installed afterwards.
+pub fn supervise(
+    plan: &RunPlan,
+    on_event: impl FnMut(SupervisorEvent),
+) -> Result<RunOutcome, SuperviseError> {
+    supervise_with(plan, &StopHandle::new(), on_event)
+}
+
+/// [`supervise`], interruptible from another thread through `stop` as if by Ctrl-C.
+pub fn supervise_with(
+    plan: &RunPlan,
+    stop: &StopHandle,
+    mut on_event: impl FnMut(SupervisorEvent),
+) -> Result<RunOutcome, SuperviseError> {
+    let started = Instant::now();
+    plan.validate()?;
+    registry::check_free(&plan.registry, plan.run_id)?;
+    // From here on the run's bus resources and registry entry go at the end, whatever happens.
+    let mut cleanup = Cleanup {
+        plan: Some(plan),
+        entry: registry::entry_path(&plan.registry, plan.run_id),
+    };
+    registry::write(&plan.registry, &run::entry(plan))?;
+    tracing::info!(
+        run_id = plan.run_id,
+        run_dir = %plan.run_dir.display(),
+        bus_prefix = %plan.bus.prefix,
+        processes = plan.processes.len(),
+        "supervising run"
+    );
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(SuperviseError::Runtime)?;
+    let result = runtime.block_on(run::run(plan, stop.clone(), &mut on_event));
+    drop(runtime);
+    let removed = cleanup.finish();
+    on_event(SupervisorEvent::CleanedUp {
+        removed_bus_entries: removed,
+    });
+    let mut outcome = result?;
+    outcome.removed_bus_entries = removed;
+    outcome.wall = started.elapsed();
+    Ok(outcome)
+}
+
+/// Removes the run's bus resources and registry entry when the run ends, and on the way out of
+/// an error or a panic.
+struct Cleanup<'a> {
+    plan: Option<&'a RunPlan>,
+    entry: PathBuf,
+}
+
+impl Cleanup<'_> {
+    /// Cleans up now; returns how many bus entries were removed.
+    fn finish(&mut self) -> usize {
+        let Some(plan) = self.plan.take() else {
+            return 0;
+        };
+        if let Err(e) = std::fs::remove_file(&self.entry)
+            && e.kind() != std::io::ErrorKind::NotFound
+        {
+            tracing::warn!(path = %self.entry.display(), error = %e, "cannot remove registry entry");
+        }
+        match plan.bus.remove_resources() {
+            Ok(n) => {
+                tracing::info!(run_id = plan.run_id, removed = n, "bus resources removed");
+                n
+            }
+            Err(e) => {
+                tracing::error!(run_id = plan.run_id, error = %e, "cannot remove bus resources");
+                0
+            }
+        }
+    }
+}
+
+impl Drop for Cleanup<'_> {
+    fn drop(&mut self) {
+        self.finish();
+    }
+}

@@ -1,0 +1,194 @@
+//! The master-node process: takes part in the lockstep barrier and broadcasts the CPG
+//! parameters.
+//!
+//! The master always publishes the whole parameter vector (every module's E and phi), on a
+//! service that keeps the last vector for late joiners: a module that starts late, or restarts,
+//! gets the current parameters at once. It publishes the vector at start and whenever a scripted
+//! change is due, then acknowledges the tick to the physics server.
+
+use crate::schedule::{Master, ParameterChange};
+use protocol::bus::{
+    Answer, Bus, BusDomain, BusError, Header, ParameterPublisher, Rejected, SENDER_MASTER,
+    SENDER_SERVER, answer_kind, encode_parameters,
+};
+use protocol::message::{ParameterMessage, SetpointMessage, Tick};
+use protocol::scenario::{Scenario, ScenarioError};
+use protocol::signals::stop_requested;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+/// How the master process is started.
+#[derive(Debug, Clone)]
+pub struct MasterOptions {
+    /// The run directory (holds `scenario.toml` and `robot.toml`).
+    pub run_dir: PathBuf,
+    /// The run id every message must carry.
+    pub run_id: u64,
+    /// The run's bus domain.
+    pub bus: BusDomain,
+    /// Give up when no tick arrives for this long.
+    pub silence_timeout: Duration,
+}
+
+/// The master process failed.
+#[derive(Debug, thiserror::Error)]
+pub enum MasterError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    #[error("no tick from the physics server for {0:?}: it is gone")]
+    ServerSilent(Duration),
+}
+
+/// What the master process did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MasterReport {
+    /// Ticks handled.
+    pub ticks: u64,
+    /// Parameter vectors published.
+    pub vectors: u64,
+    /// Messages rejected.
+    pub rejected: u64,
+}
+
+fn send_error<E: std::fmt::Debug>(service: &'static str) -> impl Fn(E) -> BusError {
+    move |e| BusError::Send {
+        service: service.into(),
+        message: format!("{e:?}"),
+    }
+}
+
+fn publish(
+    publisher: &ParameterPublisher,
+    run_id: u64,
+    tick: Tick,
+    vector: &[ParameterMessage],
+) -> Result<(), BusError> {
+    let bytes = encode_parameters(vector)?;
+    let mut sample = publisher
+        .loan_slice_uninit(bytes.len())
+        .map_err(send_error("yamor/parameters"))?;
+    *sample.user_header_mut() = Header::new(SENDER_MASTER, run_id, tick);
+    sample
+        .write_from_slice(&bytes)
+        .send()
+        .map_err(send_error("yamor/parameters"))?;
+    Ok(())
+}
+
+/// Runs the master until the server's stop tick or `stop`.
+pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, MasterError> {
+    let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
+    let robot = &scenario.robot;
+    let mut master = Master::new(
+        scenario
+            .parameter_changes()
+            .into_iter()
+            .map(|(tick, message)| ParameterChange { tick, message })
+            .collect(),
+    );
+    let mut vector: Vec<ParameterMessage> = robot
+        .modules
+        .iter()
+        .enumerate()
+        .map(|(i, m)| ParameterMessage {
+            module: i as u32,
+            energy: m.energy,
+            phase: m.phase,
+        })
+        .collect();
+    let bus = Bus::open("master", &options.bus, robot.len())?;
+    let (ticks, tick_listener, answers, answer_notifier) = bus.participant_ports()?;
+    let parameters = bus.parameter_publisher()?;
+    let run_id = options.run_id;
+    let mut report = MasterReport::default();
+    publish(&parameters, run_id, 0, &vector)?;
+    report.vectors += 1;
+
+    let idle = SetpointMessage {
+        target: 0.0,
+        rate: 0.0,
+        x: 0.0,
+        v: 0.0,
+        parent_age: u32::MAX,
+    };
+    let mut started = false;
+    let mut last_tick_at = Instant::now();
+    let mut sent = Vec::new();
+    loop {
+        if stop_requested(stop) {
+            break;
+        }
+        if !started {
+            let hello = Answer {
+                header: Header::new(SENDER_MASTER, run_id, 0),
+                kind: answer_kind::HELLO,
+                setpoint: idle,
+            };
+            answers
+                .send_copy(hello)
+                .map_err(send_error("yamor/answer"))?;
+            answer_notifier
+                .notify()
+                .map_err(send_error("yamor/answer"))?;
+        }
+        let wait = Duration::from_millis(if started { 500 } else { 50 });
+        let _ = tick_listener.timed_wait(|_| {}, wait);
+        let mut tick = None;
+        while let Ok(Some(sample)) = ticks.receive() {
+            let t = *sample.payload();
+            match t.header.check(run_id) {
+                Ok(()) if t.header.sender == SENDER_SERVER => tick = Some(t),
+                Ok(()) => {
+                    report.rejected += 1;
+                    let why = Rejected::Sender {
+                        got: t.header.sender,
+                        expected: SENDER_SERVER,
+                    };
+                    tracing::warn!(%why, "tick rejected");
+                }
+                Err(why) => {
+                    report.rejected += 1;
+                    tracing::warn!(%why, "tick rejected");
+                }
+            }
+        }
+        let Some(tick) = tick else {
+            if started && last_tick_at.elapsed() > options.silence_timeout {
+                return Err(MasterError::ServerSilent(options.silence_timeout));
+            }
+            continue;
+        };
+        started = true;
+        last_tick_at = Instant::now();
+        if tick.stop != 0 {
+            break;
+        }
+        let k = tick.header.tick;
+        sent.clear();
+        master.on_tick(k, &mut sent);
+        if !sent.is_empty() {
+            for p in &sent {
+                if let Some(slot) = vector.get_mut(p.module_index()) {
+                    *slot = *p;
+                }
+            }
+            publish(&parameters, run_id, k, &vector)?;
+            report.vectors += 1;
+            tracing::info!(tick = k, changes = sent.len(), "parameters sent");
+        }
+        let ack = Answer {
+            header: Header::new(SENDER_MASTER, run_id, k),
+            kind: answer_kind::ACK,
+            setpoint: idle,
+        };
+        answers.send_copy(ack).map_err(send_error("yamor/answer"))?;
+        answer_notifier
+            .notify()
+            .map_err(send_error("yamor/answer"))?;
+        report.ticks += 1;
+    }
+    Ok(report)
+}

@@ -1,0 +1,84 @@
+//! One tick of the physics server, shared by the in-process runner and the server process.
+//!
+//! Tick k: [`ServerCore::begin_tick`] records the state at t_k (time, root pose, joint angles);
+//! every setpoint that arrived for tick k is applied with [`ServerCore::apply`] (a setpoint that
+//! did not arrive leaves the previous one in force, as a lost packet would);
+//! [`ServerCore::finish_tick`] steps 10 ms of physics. The telemetry row then holds the tick's
+//! complete record.
+
+use crate::config::WorldConfig;
+use crate::error::BuildError;
+use crate::telemetry::TelemetryRow;
+use crate::world::RobotWorld;
+use protocol::Robot;
+use protocol::message::{SetpointMessage, Tick};
+use protocol::units::TICK;
+
+/// The world plus the record of the tick being run.
+pub struct ServerCore {
+    world: RobotWorld,
+    row: TelemetryRow,
+    tick: Tick,
+}
+
+impl ServerCore {
+    /// Builds the robot's world at tick 0.
+    pub fn new(robot: &Robot, config: &WorldConfig) -> Result<ServerCore, BuildError> {
+        let mut row = TelemetryRow::new(robot);
+        for (i, m) in robot.modules.iter().enumerate() {
+            row.targets[i] = m.angle;
+        }
+        Ok(ServerCore {
+            world: RobotWorld::build(robot, config)?,
+            row,
+            tick: 0,
+        })
+    }
+
+    /// The tick being run (or next to run).
+    pub fn tick(&self) -> Tick {
+        self.tick
+    }
+
+    /// The world.
+    pub fn world(&self) -> &RobotWorld {
+        &self.world
+    }
+
+    /// The world, for fault handling (limp servos).
+    pub fn world_mut(&mut self) -> &mut RobotWorld {
+        &mut self.world
+    }
+
+    /// The current tick's record.
+    pub fn row(&self) -> &TelemetryRow {
+        &self.row
+    }
+
+    /// Starts the tick: records the state at its start.
+    pub fn begin_tick(&mut self) -> &TelemetryRow {
+        self.row.tick = self.tick;
+        self.row.time = self.tick as f64 * TICK;
+        self.row.root = self.world.root_pose();
+        self.world.joint_angles(&mut self.row.angles);
+        &self.row
+    }
+
+    /// Applies module `module`'s setpoint for this tick and records it.
+    pub fn apply(&mut self, module: usize, setpoint: &SetpointMessage) {
+        if module >= self.row.targets.len() {
+            return;
+        }
+        self.world
+            .set_setpoint(module, setpoint.target, setpoint.rate);
+        self.row.targets[module] = setpoint.target;
+        self.row.x[module] = setpoint.x;
+        self.row.v[module] = setpoint.v;
+    }
+
+    /// Ends the tick: steps 10 ms of physics.
+    pub fn finish_tick(&mut self) {
+        self.world.step_tick();
+        self.tick += 1;
+    }
+}

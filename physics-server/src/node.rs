@@ -1,0 +1,348 @@
+//! The physics-server process: owns the clock and runs the lockstep barrier over iceoryx2.
+//!
+//! Tick k (DESIGN.md "Time"): publish `Tick{k}` with the telemetry of the state at t_k; wait until
+//! every participant (each module, the master) has answered tick k, or the tick's wall-clock
+//! deadline has passed (a missing answer is then late and its previous setpoint stays in force,
+//! as a lost packet would); apply the setpoints, record the tick, step 10 ms of physics.
+//! `--realtime` starts tick k at k * 10 ms of wall-clock time and never waits past it.
+
+use crate::config::WorldConfig;
+use crate::core::ServerCore;
+use crate::error::BuildError;
+use crate::summary::{Summary, Track};
+use crate::telemetry::TelemetryWriter;
+use protocol::bus::{
+    Answer, AnswerListener, AnswerSubscriber, Bus, BusDomain, BusError, Header, SENDER_MASTER,
+    SENDER_SERVER, TickMessage, answer_kind,
+};
+use protocol::robot::MAX_MODULES;
+use protocol::scenario::{ClockMode, Scenario, ScenarioError};
+use protocol::signals::stop_requested;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+/// How the server process is started.
+#[derive(Debug, Clone)]
+pub struct ServerOptions {
+    /// The run directory, holding `scenario.toml` and `robot.toml`; telemetry and summary go here.
+    pub run_dir: PathBuf,
+    /// The run id every message must carry.
+    pub run_id: u64,
+    /// The run's bus domain.
+    pub bus: BusDomain,
+    /// How long to wait for every participant to say hello, s.
+    pub startup_timeout: Duration,
+}
+
+/// The server process failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ServerError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("cannot build the world: {0}")]
+    Build(#[from] BuildError),
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    #[error("robot has {0} modules; the bus carries at most {MAX_MODULES}")]
+    TooLarge(usize),
+    #[error("cannot write {path}: {message}")]
+    Record { path: PathBuf, message: String },
+    #[error("participants never said hello within {timeout:?}: {missing:?}")]
+    Startup {
+        timeout: Duration,
+        missing: Vec<String>,
+    },
+    #[error("stopped before the run started")]
+    Interrupted,
+}
+
+fn record_error(path: &std::path::Path) -> impl Fn(std::io::Error) -> ServerError + '_ {
+    move |e| ServerError::Record {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Who answers each tick: every module and the master.
+struct Roll {
+    modules: usize,
+}
+
+impl Roll {
+    fn name(&self, sender: u32) -> String {
+        match sender {
+            SENDER_MASTER => "master".into(),
+            s => format!("module-{s}"),
+        }
+    }
+
+    fn slot(&self, sender: u32) -> Option<usize> {
+        match sender {
+            SENDER_MASTER => Some(self.modules),
+            s if (s as usize) < self.modules => Some(s as usize),
+            _ => None,
+        }
+    }
+
+    fn senders(&self) -> impl Iterator<Item = u32> + '_ {
+        (0..self.modules as u32).chain(std::iter::once(SENDER_MASTER))
+    }
+}
+
+/// Counts kept across the run.
+#[derive(Debug, Default, Clone, Copy)]
+struct Counters {
+    late: u64,
+    rejected: u64,
+}
+
+/// Runs the server until the scenario's duration or `stop`. Returns the run's summary.
+pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, ServerError> {
+    let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
+    let robot = &scenario.robot;
+    if robot.len() > MAX_MODULES {
+        return Err(ServerError::TooLarge(robot.len()));
+    }
+    let roll = Roll {
+        modules: robot.len(),
+    };
+    let mut core = ServerCore::new(robot, &WorldConfig::default())?;
+    let bus = Bus::open("physics-server", &options.bus, robot.len())?;
+    let (tick_pub, tick_notify, answers, listener) = bus.server_ports()?;
+    let telemetry_path = options.run_dir.join("telemetry.csv");
+    let file = File::create(&telemetry_path).map_err(record_error(&telemetry_path))?;
+    let mut writer =
+        TelemetryWriter::new(BufWriter::new(file), robot).map_err(record_error(&telemetry_path))?;
+    let mut counters = Counters::default();
+
+    wait_for_hellos(options, &roll, &answers, &listener, stop, &mut counters)?;
+    tracing::info!(modules = roll.modules, "every participant is here; tick 0");
+
+    let realtime = scenario.file.clock == ClockMode::Realtime;
+    let deadline = Duration::from_secs_f64(scenario.file.deadline);
+    let tick_length = Duration::from_secs_f64(protocol::units::TICK);
+    let started = Instant::now();
+    let start = core.world().root_pose().position;
+    let mut half = start;
+    let mut lateness = Vec::new();
+    let ticks = scenario.ticks();
+    let mut answered = vec![false; roll.modules + 1];
+    let mut ran = 0;
+    for k in 0..ticks {
+        if stop_requested(stop) {
+            tracing::warn!(tick = k, "stop requested: ending the run early");
+            break;
+        }
+        let tick_start = if realtime {
+            let due = started + tick_length * (k as u32);
+            let now = Instant::now();
+            if now < due {
+                std::thread::sleep(due - now);
+            }
+            lateness.push(Instant::now().saturating_duration_since(due).as_secs_f64() * 1e3);
+            due
+        } else {
+            Instant::now()
+        };
+        let row = core.begin_tick();
+        let mut message = TickMessage {
+            header: Header::new(SENDER_SERVER, options.run_id, k),
+            stop: 0,
+            modules: roll.modules as u32,
+            root: row.root,
+            angles: [0.0; MAX_MODULES],
+        };
+        message.angles[..roll.modules].copy_from_slice(&row.angles);
+        publish_tick(&tick_pub, &tick_notify, message)?;
+        let wait_until = tick_start + if realtime { tick_length } else { deadline };
+        answered.iter_mut().for_each(|a| *a = false);
+        collect(
+            k,
+            options.run_id,
+            &roll,
+            &answers,
+            &listener,
+            &mut core,
+            &mut answered,
+            wait_until,
+            &mut counters,
+        );
+        let missing = answered.iter().filter(|a| !**a).count() as u64;
+        if missing > 0 {
+            counters.late += missing;
+            if !realtime {
+                let who: Vec<String> = roll
+                    .senders()
+                    .filter(|s| roll.slot(*s).is_some_and(|i| !answered[i]))
+                    .map(|s| roll.name(s))
+                    .collect();
+                tracing::warn!(tick = k, ?who, "late: no answer before the deadline");
+            }
+        }
+        writer
+            .write(core.row())
+            .map_err(record_error(&telemetry_path))?;
+        core.finish_tick();
+        ran += 1;
+        if k == ticks / 2 {
+            half = core.row().root.position;
+        }
+    }
+    let mut last = TickMessage {
+        header: Header::new(SENDER_SERVER, options.run_id, ran),
+        stop: 1,
+        modules: roll.modules as u32,
+        root: core.world().root_pose(),
+        angles: [0.0; MAX_MODULES],
+    };
+    last.stop = 1;
+    publish_tick(&tick_pub, &tick_notify, last)?;
+    writer.finish().map_err(record_error(&telemetry_path))?;
+    let end = core.world().root_pose().position;
+    let mut summary = Summary::new(
+        &robot.name,
+        scenario.file.seed,
+        ran,
+        Track { start, half, end },
+        started.elapsed().as_secs_f64(),
+    );
+    summary.late_answers = Some(counters.late);
+    summary.rejected_messages = Some(counters.rejected);
+    if realtime && !lateness.is_empty() {
+        lateness.sort_by(f64::total_cmp);
+        let at = |q: f64| lateness[((lateness.len() - 1) as f64 * q).round() as usize];
+        summary.tick_jitter_p50_ms = Some(at(0.5));
+        summary.tick_jitter_p99_ms = Some(at(0.99));
+    }
+    summary
+        .write(&options.run_dir)
+        .map_err(|message| ServerError::Record {
+            path: options.run_dir.join("summary.toml"),
+            message,
+        })?;
+    Ok(summary)
+}
+
+fn publish_tick(
+    publisher: &protocol::bus::TickPublisher,
+    notifier: &protocol::bus::TickNotifier,
+    message: TickMessage,
+) -> Result<(), BusError> {
+    let send = |e: String| BusError::Send {
+        service: "yamor/tick".into(),
+        message: e,
+    };
+    publisher
+        .send_copy(message)
+        .map_err(|e| send(format!("{e:?}")))?;
+    notifier.notify().map_err(|e| send(format!("{e:?}")))?;
+    Ok(())
+}
+
+/// Drains every answer received so far, calling `on` with the valid ones.
+fn drain(
+    answers: &AnswerSubscriber,
+    run_id: u64,
+    counters: &mut Counters,
+    mut on: impl FnMut(&Answer),
+) {
+    while let Ok(Some(sample)) = answers.receive() {
+        let answer = *sample.payload();
+        match answer.header.check(run_id) {
+            Ok(()) => on(&answer),
+            Err(why) => {
+                counters.rejected += 1;
+                tracing::warn!(%why, "answer rejected");
+            }
+        }
+    }
+}
+
+fn wait_for_hellos(
+    options: &ServerOptions,
+    roll: &Roll,
+    answers: &AnswerSubscriber,
+    listener: &AnswerListener,
+    stop: &AtomicBool,
+    counters: &mut Counters,
+) -> Result<(), ServerError> {
+    let mut here = vec![false; roll.modules + 1];
+    let until = Instant::now() + options.startup_timeout;
+    loop {
+        drain(answers, options.run_id, counters, |a| {
+            if a.kind == answer_kind::HELLO
+                && let Some(i) = roll.slot(a.header.sender)
+            {
+                here[i] = true;
+            }
+        });
+        if here.iter().all(|h| *h) {
+            return Ok(());
+        }
+        if stop_requested(stop) {
+            return Err(ServerError::Interrupted);
+        }
+        if Instant::now() >= until {
+            let missing = roll
+                .senders()
+                .filter(|s| roll.slot(*s).is_some_and(|i| !here[i]))
+                .map(|s| roll.name(s))
+                .collect();
+            return Err(ServerError::Startup {
+                timeout: options.startup_timeout,
+                missing,
+            });
+        }
+        let _ = listener.timed_wait(|_| {}, Duration::from_millis(50));
+    }
+}
+
+/// Collects the answers to tick `k` until all are in or `until` passes.
+#[allow(clippy::too_many_arguments)]
+fn collect(
+    k: u64,
+    run_id: u64,
+    roll: &Roll,
+    answers: &AnswerSubscriber,
+    listener: &AnswerListener,
+    core: &mut ServerCore,
+    answered: &mut [bool],
+    until: Instant,
+    counters: &mut Counters,
+) {
+    let mut late = 0;
+    loop {
+        drain(answers, run_id, counters, |a| {
+            let Some(slot) = roll.slot(a.header.sender) else {
+                return;
+            };
+            if a.kind == answer_kind::HELLO {
+                return;
+            }
+            if a.header.tick != k {
+                late += 1;
+                return;
+            }
+            match a.kind {
+                answer_kind::SETPOINT if slot < roll.modules && !answered[slot] => {
+                    core.apply(slot, &a.setpoint);
+                    answered[slot] = true;
+                }
+                answer_kind::ACK if slot == roll.modules => answered[slot] = true,
+                _ => {}
+            }
+        });
+        if answered.iter().all(|a| *a) {
+            break;
+        }
+        let now = Instant::now();
+        if now >= until {
+            break;
+        }
+        let _ = listener.timed_wait(|_| {}, until - now);
+    }
+    counters.late += late;
+}

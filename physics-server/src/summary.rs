@@ -1,0 +1,99 @@
+//! The summary of a run, as written to `summary.toml` by `yamor sim` and the physics server.
+
+use protocol::units::TICK;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// What a run measured, as written to `summary.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Summary {
+    /// The robot's name.
+    pub robot: String,
+    /// Seed of the oscillators' initial states.
+    pub seed: u64,
+    /// Ticks run.
+    pub ticks: u64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Root displacement along the world x axis (the robot's initial heading) over the run,
+    /// divided by its duration, m/s.
+    pub mean_forward_speed: f64,
+    /// The same over the second half of the run, after the CPG has locked, m/s.
+    pub settled_forward_speed: f64,
+    /// Distance between the root's start and end points in the ground plane over the duration,
+    /// m/s (the paper's fitness measure, over the whole run).
+    pub ground_speed: f64,
+    /// Root position in the ground plane at the start, m.
+    pub start: [f64; 2],
+    /// Root position in the ground plane at the end, m.
+    pub end: [f64; 2],
+    /// Wall-clock time of the run, s.
+    pub wall_seconds: f64,
+    /// Simulated seconds per wall-clock second.
+    pub speed_up: f64,
+    /// Answers that missed their tick's deadline (multi-process runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub late_answers: Option<u64>,
+    /// Messages rejected for a wrong protocol version, run id or sender (multi-process runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rejected_messages: Option<u64>,
+    /// Real-time mode: median lateness of tick starts against the wall clock, ms.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tick_jitter_p50_ms: Option<f64>,
+    /// Real-time mode: 99th percentile of tick start lateness, ms.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tick_jitter_p99_ms: Option<f64>,
+}
+
+/// Where the root was during a run, for [`Summary::new`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Track {
+    /// Root position at the start, m.
+    pub start: [f64; 3],
+    /// Root position at the start of the second half, m.
+    pub half: [f64; 3],
+    /// Root position at the end, m.
+    pub end: [f64; 3],
+}
+
+impl Summary {
+    /// The summary of `ticks` ticks of `robot` with `seed` that took `wall_seconds`.
+    pub fn new(robot: &str, seed: u64, ticks: u64, track: Track, wall_seconds: f64) -> Summary {
+        let Track { start, half, end } = track;
+        let simulated = ticks as f64 * TICK;
+        let second_half = (simulated - (ticks / 2) as f64 * TICK).max(TICK);
+        Summary {
+            robot: robot.to_string(),
+            seed,
+            ticks,
+            duration: simulated,
+            mean_forward_speed: (end[0] - start[0]) / simulated,
+            settled_forward_speed: (end[0] - half[0]) / second_half,
+            ground_speed: (end[0] - start[0]).hypot(end[1] - start[1]) / simulated,
+            start: [start[0], start[1]],
+            end: [end[0], end[1]],
+            wall_seconds,
+            speed_up: simulated / wall_seconds.max(1e-9),
+            late_answers: None,
+            rejected_messages: None,
+            tick_jitter_p50_ms: None,
+            tick_jitter_p99_ms: None,
+        }
+    }
+
+    /// Writes `summary.toml` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<(), String> {
+        let path = dir.join("summary.toml");
+        let text = toml::to_string_pretty(self).map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Reads `summary.toml` from `dir`.
+    pub fn read(dir: &Path) -> Result<Summary, String> {
+        let path = dir.join("summary.toml");
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}

@@ -1,0 +1,311 @@
+//! Opening the run's services, all with the same settings.
+
+use super::BusDomain;
+use super::payload::{Answer, Header, StateEnvelope, TickMessage};
+use crate::message::ParameterMessage;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+
+/// Publishes ticks (the physics server).
+pub type TickPublisher = Publisher<ipc::Service, TickMessage, ()>;
+/// Receives ticks (modules, master).
+pub type TickSubscriber = Subscriber<ipc::Service, TickMessage, ()>;
+/// Wakes the tick's receivers.
+pub type TickNotifier = Notifier<ipc::Service>;
+/// Blocks until a tick arrives.
+pub type TickListener = Listener<ipc::Service>;
+/// Publishes answers (modules, master).
+pub type AnswerPublisher = Publisher<ipc::Service, Answer, ()>;
+/// Receives answers (the physics server).
+pub type AnswerSubscriber = Subscriber<ipc::Service, Answer, ()>;
+/// Wakes the physics server.
+pub type AnswerNotifier = Notifier<ipc::Service>;
+/// Blocks until an answer arrives.
+pub type AnswerListener = Listener<ipc::Service>;
+/// Publishes one module's states.
+pub type StatePublisher = Publisher<ipc::Service, StateEnvelope, ()>;
+/// Receives a parent's states.
+pub type StateSubscriber = Subscriber<ipc::Service, StateEnvelope, ()>;
+/// Publishes parameter vectors (the master).
+pub type ParameterPublisher = Publisher<ipc::Service, [u8], Header>;
+/// Receives parameter vectors (modules).
+pub type ParameterSubscriber = Subscriber<ipc::Service, [u8], Header>;
+
+/// Opening or using the bus failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BusError {
+    #[error("bus domain: {0}")]
+    Domain(String),
+    #[error("cannot create the iceoryx2 node '{node}': {message}")]
+    Node { node: String, message: String },
+    #[error("cannot open service '{service}': {message}")]
+    Open { service: String, message: String },
+    #[error("cannot create a port on '{service}': {message}")]
+    Port { service: String, message: String },
+    #[error("cannot send on '{service}': {message}")]
+    Send { service: String, message: String },
+}
+
+/// Largest encoded parameter vector, bytes: postcard of `MAX_MODULES` entries with margin.
+const MAX_PARAMETER_BYTES: usize = crate::robot::MAX_MODULES * 32 + 16;
+
+/// One process's connection to the run's bus.
+pub struct Bus {
+    node: Node<ipc::Service>,
+    modules: usize,
+}
+
+fn err(service: &str) -> impl Fn(String) -> BusError + '_ {
+    move |message| BusError::Open {
+        service: service.to_string(),
+        message,
+    }
+}
+
+impl Bus {
+    /// Creates this process's node `name` in `domain`, for a robot of `modules` modules.
+    pub fn open(name: &str, domain: &BusDomain, modules: usize) -> Result<Bus, BusError> {
+        let mut config = Config::default();
+        config.global.prefix = FileName::new(domain.prefix.as_bytes())
+            .map_err(|e| BusError::Domain(format!("prefix '{}': {e:?}", domain.prefix)))?;
+        let root = domain.root.to_string_lossy();
+        let root = Path::new(root.as_bytes())
+            .map_err(|e| BusError::Domain(format!("root '{root}': {e:?}")))?;
+        config.global.set_root_path(&root);
+        let node_name = NodeName::new(name).map_err(|e| BusError::Node {
+            node: name.to_string(),
+            message: format!("{e:?}"),
+        })?;
+        let node = NodeBuilder::new()
+            .name(&node_name)
+            .config(&config)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<ipc::Service>()
+            .map_err(|e| BusError::Node {
+                node: name.to_string(),
+                message: format!("{e:?}"),
+            })?;
+        Ok(Bus { node, modules })
+    }
+
+    /// The iceoryx2 node.
+    pub fn node(&self) -> &Node<ipc::Service> {
+        &self.node
+    }
+
+    /// Every service admits all processes of the run plus spares (a restarted process may
+    /// overlap its dead predecessor; an observer may join).
+    fn max_nodes(&self) -> usize {
+        self.modules + 6
+    }
+
+    fn service_name(name: &str) -> Result<ServiceName, BusError> {
+        ServiceName::new(name).map_err(|e| err(name)(format!("{e:?}")))
+    }
+
+    fn pub_sub<T: std::fmt::Debug + ZeroCopySend + Copy + 'static>(
+        &self,
+        name: &str,
+        publishers: usize,
+        subscribers: usize,
+        buffer: usize,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>,
+        BusError,
+    > {
+        self.node
+            .service_builder(&Self::service_name(name)?)
+            .publish_subscribe::<T>()
+            .max_publishers(publishers)
+            .max_subscribers(subscribers)
+            .max_nodes(self.max_nodes())
+            .subscriber_max_buffer_size(buffer)
+            .history_size(0)
+            .open_or_create()
+            .map_err(|e| err(name)(format!("{e:?}")))
+    }
+
+    fn event(
+        &self,
+        name: &str,
+        notifiers: usize,
+        listeners: usize,
+    ) -> Result<iceoryx2::service::port_factory::event::PortFactory<ipc::Service>, BusError> {
+        self.node
+            .service_builder(&Self::service_name(name)?)
+            .event()
+            .max_notifiers(notifiers)
+            .max_listeners(listeners)
+            .max_nodes(self.max_nodes())
+            .open_or_create()
+            .map_err(|e| err(name)(format!("{e:?}")))
+    }
+
+    fn tick_service(
+        &self,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+            ipc::Service,
+            TickMessage,
+            (),
+        >,
+        BusError,
+    > {
+        self.pub_sub::<TickMessage>(TICK, 2, self.modules + 4, 4)
+    }
+
+    fn answer_service(
+        &self,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, Answer, ()>,
+        BusError,
+    > {
+        self.pub_sub::<Answer>(ANSWER, self.modules + 4, 2, 4 * (self.modules + 4))
+    }
+
+    /// The physics server's ports: tick publisher and notifier, answer subscriber and listener.
+    pub fn server_ports(
+        &self,
+    ) -> Result<
+        (
+            TickPublisher,
+            TickNotifier,
+            AnswerSubscriber,
+            AnswerListener,
+        ),
+        BusError,
+    > {
+        let ticks = self.tick_service()?;
+        let answers = self.answer_service()?;
+        let tick_event = self.event(TICK, 2, self.modules + 4)?;
+        let answer_event = self.event(ANSWER, self.modules + 4, 2)?;
+        Ok((
+            ticks.publisher_builder().create().map_err(port(TICK))?,
+            tick_event.notifier_builder().create().map_err(port(TICK))?,
+            answers
+                .subscriber_builder()
+                .create()
+                .map_err(port(ANSWER))?,
+            answer_event
+                .listener_builder()
+                .create()
+                .map_err(port(ANSWER))?,
+        ))
+    }
+
+    /// A participant's ports: tick subscriber and listener, answer publisher and notifier.
+    pub fn participant_ports(
+        &self,
+    ) -> Result<
+        (
+            TickSubscriber,
+            TickListener,
+            AnswerPublisher,
+            AnswerNotifier,
+        ),
+        BusError,
+    > {
+        let ticks = self.tick_service()?;
+        let answers = self.answer_service()?;
+        let tick_event = self.event(TICK, 2, self.modules + 4)?;
+        let answer_event = self.event(ANSWER, self.modules + 4, 2)?;
+        Ok((
+            ticks.subscriber_builder().create().map_err(port(TICK))?,
+            tick_event.listener_builder().create().map_err(port(TICK))?,
+            answers.publisher_builder().create().map_err(port(ANSWER))?,
+            answer_event
+                .notifier_builder()
+                .create()
+                .map_err(port(ANSWER))?,
+        ))
+    }
+
+    /// The state publisher of module `module`.
+    pub fn state_publisher(&self, module: usize) -> Result<StatePublisher, BusError> {
+        let name = state_service(module);
+        self.pub_sub::<StateEnvelope>(&name, 2, self.modules + 2, 8)?
+            .publisher_builder()
+            .create()
+            .map_err(port(&name))
+    }
+
+    /// A subscriber to the states of module `module`.
+    pub fn state_subscriber(&self, module: usize) -> Result<StateSubscriber, BusError> {
+        let name = state_service(module);
+        self.pub_sub::<StateEnvelope>(&name, 2, self.modules + 2, 8)?
+            .subscriber_builder()
+            .create()
+            .map_err(port(&name))
+    }
+
+    fn parameter_service(
+        &self,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, [u8], Header>,
+        BusError,
+    > {
+        self.node
+            .service_builder(&Self::service_name(PARAMETERS)?)
+            .publish_subscribe::<[u8]>()
+            .user_header::<Header>()
+            .max_publishers(2)
+            .max_subscribers(self.modules + 4)
+            .max_nodes(self.max_nodes())
+            .subscriber_max_buffer_size(8)
+            .history_size(1)
+            .open_or_create()
+            .map_err(|e| err(PARAMETERS)(format!("{e:?}")))
+    }
+
+    /// The master's parameter publisher.
+    pub fn parameter_publisher(&self) -> Result<ParameterPublisher, BusError> {
+        self.parameter_service()?
+            .publisher_builder()
+            .initial_max_slice_len(MAX_PARAMETER_BYTES)
+            .create()
+            .map_err(port(PARAMETERS))
+    }
+
+    /// A module's parameter subscriber.
+    pub fn parameter_subscriber(&self) -> Result<ParameterSubscriber, BusError> {
+        self.parameter_service()?
+            .subscriber_builder()
+            .create()
+            .map_err(port(PARAMETERS))
+    }
+}
+
+fn port<E: std::fmt::Debug>(service: &str) -> impl Fn(E) -> BusError + '_ {
+    move |e| BusError::Port {
+        service: service.to_string(),
+        message: format!("{e:?}"),
+    }
+}
+
+/// Name of the tick service.
+pub const TICK: &str = "yamor/tick";
+/// Name of the answer service.
+pub const ANSWER: &str = "yamor/answer";
+/// Name of the parameter service.
+pub const PARAMETERS: &str = "yamor/parameters";
+
+/// Name of module `module`'s state service.
+pub fn state_service(module: usize) -> String {
+    format!("yamor/state/{module}")
+}
+
+/// Encodes a parameter vector for the parameter service.
+pub fn encode_parameters(parameters: &[ParameterMessage]) -> Result<Vec<u8>, BusError> {
+    postcard::to_allocvec(parameters).map_err(|e| BusError::Send {
+        service: PARAMETERS.into(),
+        message: e.to_string(),
+    })
+}
+
+/// Decodes a parameter vector; `None` when the bytes are not one.
+pub fn decode_parameters(bytes: &[u8]) -> Option<Vec<ParameterMessage>> {
+    postcard::from_bytes(bytes).ok()
+}

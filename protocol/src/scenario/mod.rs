@@ -1,0 +1,223 @@
+//! Scenarios: what a run is (a robot, a duration, a seed, a clock mode, scripted parameter
+//! changes). Later work adds faults, links and the optimiser.
+//!
+//! ```toml
+//! robot = "../robots/eleven.toml"   # relative to this file
+//! duration = 30.0                   # simulated seconds
+//! seed = 1
+//! clock = "lockstep"                # or "realtime"
+//!
+//! [[change]]                        # the master sends new parameters at `time`
+//! time = 10.0
+//! module = "shoulder"
+//! energy = 0.2
+//! phase = 1.0
+//! ```
+
+mod error;
+
+pub use error::ScenarioError;
+
+use crate::message::{ParameterMessage, Tick};
+use crate::robot::Robot;
+use crate::units::{MAX_ENERGY, TICK};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Longest scenario, s (a day of simulated time).
+pub const MAX_DURATION: f64 = 86_400.0;
+
+/// How the physics server paces ticks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClockMode {
+    /// Every tick waits for every participant: deterministic, as fast as the machine allows.
+    #[default]
+    Lockstep,
+    /// Ticks follow the wall clock every 10 ms; a late answer is a lost packet.
+    Realtime,
+}
+
+/// A scenario file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// The robot file, relative to the scenario file's folder.
+    pub robot: PathBuf,
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Seed of the oscillators' random initial states.
+    #[serde(default)]
+    pub seed: u64,
+    /// Lockstep (default) or real time.
+    #[serde(default)]
+    pub clock: ClockMode,
+    /// Wall-clock time the physics server waits for a tick's answers in lockstep before it calls
+    /// a participant late, s.
+    #[serde(default = "default_deadline")]
+    pub deadline: f64,
+    /// Parameter changes the master sends during the run.
+    #[serde(default, rename = "change", skip_serializing_if = "Vec::is_empty")]
+    pub changes: Vec<ChangeSpec>,
+}
+
+fn default_deadline() -> f64 {
+    2.0
+}
+
+/// A scripted parameter change.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChangeSpec {
+    /// When the master sends it, s of simulated time.
+    pub time: f64,
+    /// The module's id.
+    pub module: String,
+    /// New E, rad^2, in (0, pi/4].
+    pub energy: f64,
+    /// New phi, rad.
+    pub phase: f64,
+}
+
+/// A validated scenario with its resolved robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The file as written (the robot path as given).
+    pub file: ScenarioFile,
+    /// Where the robot was loaded from.
+    pub robot_path: PathBuf,
+    /// The resolved robot.
+    pub robot: Robot,
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file and its robot.
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Scenario::from_toml(&text, path)
+    }
+
+    /// Validates scenario text; `path` names the file and anchors the robot path.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let folder = path.parent().unwrap_or(Path::new("."));
+        let robot_path = folder.join(&file.robot);
+        let robot = Robot::load(&robot_path).map_err(|e| ScenarioError::Robot {
+            file: path.to_path_buf(),
+            source: Box::new(e),
+        })?;
+        Scenario::new(file, robot_path, robot, path)
+    }
+
+    /// Validates a scenario for an already loaded robot.
+    pub fn new(
+        file: ScenarioFile,
+        robot_path: PathBuf,
+        robot: Robot,
+        path: &Path,
+    ) -> Result<Scenario, ScenarioError> {
+        let field = |field: &'static str, problem: String| ScenarioError::Field {
+            file: path.to_path_buf(),
+            field,
+            problem,
+        };
+        if !(file.duration.is_finite() && file.duration > 0.0 && file.duration <= MAX_DURATION) {
+            return Err(field(
+                "duration",
+                format!("{} s is not in (0, {MAX_DURATION}]", file.duration),
+            ));
+        }
+        if !(file.deadline.is_finite() && file.deadline > 0.0 && file.deadline <= 600.0) {
+            return Err(field(
+                "deadline",
+                format!("{} s is not in (0, 600]", file.deadline),
+            ));
+        }
+        for (i, c) in file.changes.iter().enumerate() {
+            let at = |what: &str| format!("change #{} ({}): {what}", i + 1, c.module);
+            if !(c.time.is_finite() && c.time >= 0.0 && c.time < file.duration) {
+                return Err(field(
+                    "change.time",
+                    at(&format!("{} s is not within the run", c.time)),
+                ));
+            }
+            if robot.index_of(&c.module).is_none() {
+                return Err(field("change.module", at("no such module in the robot")));
+            }
+            if !(c.energy.is_finite() && c.energy > 0.0 && c.energy <= MAX_ENERGY) {
+                return Err(field(
+                    "change.energy",
+                    at(&format!("{} is outside (0, pi/4]", c.energy)),
+                ));
+            }
+            if !c.phase.is_finite() {
+                return Err(field("change.phase", at("not a finite number")));
+            }
+        }
+        Ok(Scenario {
+            file,
+            robot_path,
+            robot,
+        })
+    }
+
+    /// A scenario that just runs `robot` for `duration` s with `seed`.
+    pub fn for_robot(
+        robot: Robot,
+        robot_path: PathBuf,
+        duration: f64,
+        seed: u64,
+    ) -> Result<Scenario, ScenarioError> {
+        let file = ScenarioFile {
+            robot: robot_path.clone(),
+            duration,
+            seed,
+            clock: ClockMode::Lockstep,
+            deadline: default_deadline(),
+            changes: Vec::new(),
+        };
+        Scenario::new(file, robot_path.clone(), robot, &robot_path)
+    }
+
+    /// Number of ticks the run lasts.
+    pub fn ticks(&self) -> Tick {
+        ((self.file.duration / TICK).round() as Tick).max(1)
+    }
+
+    /// The scripted changes as (tick, message), in file order.
+    pub fn parameter_changes(&self) -> Vec<(Tick, ParameterMessage)> {
+        self.file
+            .changes
+            .iter()
+            .filter_map(|c| {
+                let module = self.robot.index_of(&c.module)?;
+                Some((
+                    (c.time / TICK).round() as Tick,
+                    ParameterMessage {
+                        module: module as u32,
+                        energy: c.energy,
+                        phase: c.phase.rem_euclid(std::f64::consts::TAU),
+                    },
+                ))
+            })
+            .collect()
+    }
+
+    /// The scenario as it is written into a run directory: the robot path replaced by
+    /// `robot_file` (the resolved robot written beside it).
+    pub fn resolved_file(&self, robot_file: &Path) -> ScenarioFile {
+        ScenarioFile {
+            robot: robot_file.to_path_buf(),
+            ..self.file.clone()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
