@@ -102,17 +102,20 @@ pub fn run_processes(
 ) -> Result<RunResult, RunError> {
     let binaries = binary_dir()?;
     let dir = RunDir::create(out)?;
+    let run_id = new_run_id();
+    let plan = plan(scenario, run_id, dir.path(), &binaries);
     dir.write_info(&RunInfo {
         command: "run".into(),
         scenario_file: Some(scenario_file.to_path_buf()),
         robot_file: scenario.robot_path.clone(),
         seed: scenario.file.seed,
         duration: scenario.file.duration,
+        run_id: Some(run_id),
+        bus_prefix: Some(plan.bus.prefix.clone()),
+        bus_root: Some(plan.bus.root.clone()),
     })?;
     dir.write_robot(&scenario.robot)?;
     dir.write_scenario(scenario)?;
-    let run_id = new_run_id();
-    let plan = plan(scenario, run_id, dir.path(), &binaries);
     progress.set_length(scenario.ticks());
     let done = Arc::new(AtomicBool::new(false));
     let watcher = watch_progress(

@@ -45,6 +45,22 @@ pub struct RunInfo {
     pub seed: u64,
     /// Simulated duration asked for, s.
     pub duration: f64,
+    /// Multi-process runs: the run id every bus message carries.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run_id: Option<u64>,
+    /// Multi-process runs: the run's iceoryx2 prefix (removed at the end of the run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bus_prefix: Option<String>,
+    /// Multi-process runs: the run's iceoryx2 root folder (removed at the end of the run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bus_root: Option<PathBuf>,
+}
+
+/// Reads a run directory's `run.toml`.
+pub fn read_info(dir: &Path) -> Result<RunInfo, String> {
+    let path = dir.join("run.toml");
+    let text = fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// A run directory being written.

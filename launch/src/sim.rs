@@ -55,6 +55,9 @@ pub fn run_sim(
         robot_file: scenario.robot_path.clone(),
         seed: config.seed,
         duration: scenario.file.duration,
+        run_id: None,
+        bus_prefix: None,
+        bus_root: None,
     })?;
     dir.write_robot(&robot)?;
     dir.write_scenario(scenario)?;

@@ -140,8 +140,10 @@ fn group_running(pgid: u32) -> bool {
     })
 }
 
-/// A Clock that ends the run cleanly on SIGINT; it prints `ready` once its trap is set.
-const TRAP_INT: &str = "trap 'echo clock got SIGINT; exit 0' INT; echo ready; sleep 30";
+/// A Clock that ends the run cleanly on SIGINT; it prints `ready` once its trap is set. (`wait`
+/// lets the trap run at once; the background `sleep` ignores SIGINT and is swept with the
+/// Clock's process group.)
+const TRAP_INT: &str = "trap 'echo clock got SIGINT; exit 0' INT; echo ready; sleep 30 & wait";
 
 /// Waits until the log of `name` contains `text`.
 fn wait_for_log(plan: &RunPlan, name: &str, text: &str) {

@@ -118,8 +118,18 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         TelemetryWriter::new(BufWriter::new(file), robot).map_err(record_error(&telemetry_path))?;
     let mut counters = Counters::default();
 
-    wait_for_hellos(options, &roll, &answers, &listener, stop, &mut counters)?;
-    tracing::info!(modules = roll.modules, "every participant is here; tick 0");
+    // Stopped while waiting for the participants: end the run cleanly with no tick.
+    let ticks = match wait_for_hellos(options, &roll, &answers, &listener, stop, &mut counters) {
+        Ok(()) => {
+            tracing::info!(modules = roll.modules, "every participant is here; tick 0");
+            scenario.ticks()
+        }
+        Err(ServerError::Interrupted) => {
+            tracing::warn!("stop requested before the first tick");
+            0
+        }
+        Err(e) => return Err(e),
+    };
 
     let realtime = scenario.file.clock == ClockMode::Realtime;
     let deadline = Duration::from_secs_f64(scenario.file.deadline);
@@ -128,8 +138,11 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let start = core.world().root_pose().position;
     let mut half = start;
     let mut lateness = Vec::new();
-    let ticks = scenario.ticks();
     let mut answered = vec![false; roll.modules + 1];
+    // Participants still waited for, and their consecutive missed deadlines.
+    let mut waited = vec![true; roll.modules + 1];
+    let mut misses = vec![0u32; roll.modules + 1];
+    let mut dropped: Vec<String> = Vec::new();
     let mut ran = 0;
     for k in 0..ticks {
         if stop_requested(stop) {
@@ -160,26 +173,52 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         let wait_until = tick_start + if realtime { tick_length } else { deadline };
         answered.iter_mut().for_each(|a| *a = false);
         collect(
-            k,
-            options.run_id,
+            Tick {
+                k,
+                run_id: options.run_id,
+                until: wait_until,
+            },
             &roll,
-            &answers,
-            &listener,
+            (&answers, &listener),
             &mut core,
-            &mut answered,
-            wait_until,
+            (&mut answered, &waited),
             &mut counters,
         );
-        let missing = answered.iter().filter(|a| !**a).count() as u64;
-        if missing > 0 {
-            counters.late += missing;
+        for s in roll.senders() {
+            let Some(i) = roll.slot(s) else { continue };
+            if answered[i] {
+                misses[i] = 0;
+                if !waited[i] {
+                    waited[i] = true;
+                    tracing::warn!(
+                        tick = k,
+                        who = roll.name(s),
+                        "answering again: back in the barrier"
+                    );
+                }
+                continue;
+            }
+            if !waited[i] {
+                continue;
+            }
+            counters.late += 1;
+            misses[i] += 1;
             if !realtime {
-                let who: Vec<String> = roll
-                    .senders()
-                    .filter(|s| roll.slot(*s).is_some_and(|i| !answered[i]))
-                    .map(|s| roll.name(s))
-                    .collect();
-                tracing::warn!(tick = k, ?who, "late: no answer before the deadline");
+                tracing::warn!(
+                    tick = k,
+                    who = roll.name(s),
+                    "late: no answer before the deadline"
+                );
+                if misses[i] >= MAX_MISSES {
+                    waited[i] = false;
+                    dropped.push(roll.name(s));
+                    tracing::error!(
+                        tick = k,
+                        who = roll.name(s),
+                        "missed {MAX_MISSES} deadlines in a row: no longer waited for; its last \
+                         setpoint holds"
+                    );
+                }
             }
         }
         writer
@@ -211,6 +250,9 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     );
     summary.late_answers = Some(counters.late);
     summary.rejected_messages = Some(counters.rejected);
+    if !dropped.is_empty() {
+        summary.dropped_participants = Some(dropped);
+    }
     if realtime && !lateness.is_empty() {
         lateness.sort_by(f64::total_cmp);
         let at = |q: f64| lateness[((lateness.len() - 1) as f64 * q).round() as usize];
@@ -300,19 +342,27 @@ fn wait_for_hellos(
     }
 }
 
-/// Collects the answers to tick `k` until all are in or `until` passes.
-#[allow(clippy::too_many_arguments)]
-fn collect(
+/// Lockstep participants that miss this many deadlines in a row are no longer waited for.
+pub const MAX_MISSES: u32 = 3;
+
+/// The tick being collected.
+struct Tick {
     k: u64,
     run_id: u64,
-    roll: &Roll,
-    answers: &AnswerSubscriber,
-    listener: &AnswerListener,
-    core: &mut ServerCore,
-    answered: &mut [bool],
     until: Instant,
+}
+
+/// Collects the answers to tick `k` until every waited-for participant has answered or `until`
+/// passes. `answered[i]` says who answered; `waited[i]` who is waited for.
+fn collect(
+    tick: Tick,
+    roll: &Roll,
+    (answers, listener): (&AnswerSubscriber, &AnswerListener),
+    core: &mut ServerCore,
+    (answered, waited): (&mut [bool], &[bool]),
     counters: &mut Counters,
 ) {
+    let Tick { k, run_id, until } = tick;
     let mut late = 0;
     loop {
         drain(answers, run_id, counters, |a| {
@@ -335,7 +385,7 @@ fn collect(
                 _ => {}
             }
         });
-        if answered.iter().all(|a| *a) {
+        if answered.iter().zip(waited).all(|(a, w)| *a || !*w) {
             break;
         }
         let now = Instant::now();

@@ -38,6 +38,9 @@ pub struct Summary {
     /// Messages rejected for a wrong protocol version, run id or sender (multi-process runs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rejected_messages: Option<u64>,
+    /// Lockstep participants that stopped answering and were no longer waited for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dropped_participants: Option<Vec<String>>,
     /// Real-time mode: median lateness of tick starts against the wall clock, ms.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tick_jitter_p50_ms: Option<f64>,
@@ -63,20 +66,23 @@ impl Summary {
         let Track { start, half, end } = track;
         let simulated = ticks as f64 * TICK;
         let second_half = (simulated - (ticks / 2) as f64 * TICK).max(TICK);
+        // A run stopped before its first tick moved nowhere.
+        let per = |d: f64, t: f64| if t > 0.0 { d / t } else { 0.0 };
         Summary {
             robot: robot.to_string(),
             seed,
             ticks,
             duration: simulated,
-            mean_forward_speed: (end[0] - start[0]) / simulated,
-            settled_forward_speed: (end[0] - half[0]) / second_half,
-            ground_speed: (end[0] - start[0]).hypot(end[1] - start[1]) / simulated,
+            mean_forward_speed: per(end[0] - start[0], simulated),
+            settled_forward_speed: per(end[0] - half[0], second_half),
+            ground_speed: per((end[0] - start[0]).hypot(end[1] - start[1]), simulated),
             start: [start[0], start[1]],
             end: [end[0], end[1]],
             wall_seconds,
-            speed_up: simulated / wall_seconds.max(1e-9),
+            speed_up: per(simulated, wall_seconds),
             late_answers: None,
             rejected_messages: None,
+            dropped_participants: None,
             tick_jitter_p50_ms: None,
             tick_jitter_p99_ms: None,
         }
