@@ -118,3 +118,80 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
         full: simulated / full,
     })
 }
+
+/// `yamor run` against `yamor sim` on the same scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProcessBenchReport {
+    /// Ticks run.
+    pub ticks: u64,
+    /// Modules, so processes = modules + 2.
+    pub modules: usize,
+    /// In-process sim, simulated seconds per wall second.
+    pub sim: f64,
+    /// Multi-process run's tick loop (startup excluded), simulated seconds per wall second.
+    pub run: f64,
+    /// Multi-process run from `yamor run` to its end, startup and cleanup included, s.
+    pub run_total_wall: f64,
+}
+
+impl ProcessBenchReport {
+    /// Extra wall time per tick of the multi-process run, us: the bus, the barrier and the
+    /// process switches.
+    pub fn bus_overhead_per_tick_us(&self) -> f64 {
+        let tick = |speed: f64| TICK / speed;
+        (tick(self.run) - tick(self.sim)) * 1e6
+    }
+}
+
+impl std::fmt::Display for ProcessBenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "yamor run ({} processes, lockstep) against yamor sim, {} ticks:",
+            self.modules + 2,
+            self.ticks
+        )?;
+        writeln!(f, "  yamor sim, simulated s per wall s   {:8.1}", self.sim)?;
+        writeln!(f, "  yamor run, simulated s per wall s   {:8.1}", self.run)?;
+        writeln!(
+            f,
+            "  ratio run / sim                     {:8.3}",
+            self.run / self.sim
+        )?;
+        writeln!(
+            f,
+            "  bus overhead per tick               {:8.1} us",
+            self.bus_overhead_per_tick_us()
+        )?;
+        write!(
+            f,
+            "  yamor run wall time, startup included {:6.2} s",
+            self.run_total_wall
+        )
+    }
+}
+
+/// Runs `scenario` once in process and once as processes, in a scratch folder.
+pub fn bench_processes(
+    scenario: &protocol::scenario::Scenario,
+    scenario_file: &std::path::Path,
+) -> Result<ProcessBenchReport, String> {
+    let scratch = std::env::temp_dir().join(format!("yamor-bench-{}", crate::run::new_run_id()));
+    let hidden = indicatif::ProgressBar::hidden();
+    let result = (|| {
+        let sim = crate::sim::run_sim(scenario, None, &scratch.join("sim"), &hidden)
+            .map_err(|e| e.to_string())?;
+        let started = Instant::now();
+        let run = crate::run::run_processes(scenario, scenario_file, &scratch.join("run"), &hidden)
+            .map_err(|e| e.to_string())?;
+        Ok(ProcessBenchReport {
+            ticks: sim.ticks,
+            modules: scenario.robot.len(),
+            sim: sim.speed_up,
+            run: run.summary.speed_up,
+            run_total_wall: started.elapsed().as_secs_f64(),
+        })
+    })();
+    let _ = std::fs::remove_dir_all(&scratch);
+    result
+}

@@ -82,4 +82,7 @@ pub struct BenchArgs {
     /// Repetitions of each measurement; the best is reported.
     #[arg(long, default_value_t = 3)]
     pub repeat: u32,
+    /// Also measure `yamor run` (one process per module) against `yamor sim`.
+    #[arg(long)]
+    pub processes: bool,
 }

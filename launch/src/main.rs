@@ -190,5 +190,10 @@ fn bench_command(args: BenchArgs) -> Result<()> {
     );
     let report = bench::bench(&robot, args.seconds, args.repeat)?;
     println!("{report}");
+    if args.processes {
+        let scenario = Scenario::for_robot(robot, args.robot.clone(), args.seconds, 0)?;
+        let report = bench::bench_processes(&scenario, &args.robot).map_err(anyhow::Error::msg)?;
+        println!("{report}");
+    }
     Ok(())
 }

@@ -42,6 +42,44 @@ fn check_accepts_every_library_robot() {
 }
 
 #[test]
+fn check_accepts_every_scenario() {
+    let out = yamor(&["check", "scenarios/quickstart.toml"], &repo());
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("ok: scenario"), "{}", text(&out));
+}
+
+#[test]
+fn check_names_the_file_and_field_of_malformed_scenarios() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let robot = repo().join("robots/snake.toml");
+    let cases = [
+        (
+            format!("robot = {robot:?}\nduration = -1.0\n"),
+            "'duration'",
+        ),
+        (
+            format!("robot = {robot:?}\nduration = 1.0\nfaults = 3\n"),
+            "faults",
+        ),
+        (
+            "robot = \"missing.toml\"\nduration = 1.0\n".to_string(),
+            "missing.toml",
+        ),
+    ];
+    for (body, needle) in cases {
+        let path = dir.path().join("scenario.toml");
+        std::fs::write(&path, &body).expect("write");
+        let out = yamor(&["check", path.to_str().expect("utf-8")], dir.path());
+        let said = text(&out);
+        assert!(!out.status.success(), "{body} accepted: {said}");
+        assert!(
+            said.contains(needle) && said.contains("scenario.toml"),
+            "{needle}: {said}"
+        );
+    }
+}
+
+#[test]
 fn check_names_the_file_module_and_field_of_malformed_robots() {
     let dir = tempfile::tempdir().expect("temp dir");
     let cases = [

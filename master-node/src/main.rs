@@ -2,7 +2,7 @@
 
 use clap::Parser;
 use master_node::node::{MasterOptions, run};
-use protocol::bus::{BusDomain, ENV_PREFIX, ENV_ROOT};
+use protocol::bus::{BusDomain, ENV_PREFIX, ENV_ROOT, ENV_RUN_DIR, ENV_RUN_ID};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -11,10 +11,10 @@ use std::time::Duration;
 #[command(name = "master-node", version)]
 struct Args {
     /// The run directory (holds scenario.toml and robot.toml).
-    #[arg(long, env = "YAMOR_RUN_DIR")]
+    #[arg(long, env = ENV_RUN_DIR)]
     run_dir: PathBuf,
     /// The run id every message carries.
-    #[arg(long, env = "YAMOR_RUN_ID")]
+    #[arg(long, env = ENV_RUN_ID)]
     run_id: u64,
     /// The run's iceoryx2 prefix.
     #[arg(long, env = ENV_PREFIX)]

@@ -7,14 +7,13 @@
 //! - `run` and `ladder`: watching the run, restarts, and the stop ladder
 //!   (grace, SIGTERM, term, SIGKILL, reap).
 //! - [`registry`]: the live-run registry behind `yamor ps` ([`list_runs`], [`PsTable`]).
-//! - [`bus`]: the run's own iceoryx2 domain and its removal ([`BusDomain`]).
+//! - [`BusDomain`] (from `protocol::bus`): the run's own iceoryx2 domain and its removal.
 //!
 //! [`supervise`] blocks: it runs its own single-threaded tokio runtime, so callers need none.
 //! Whatever happens after the plan was accepted (a clean end, a crashed Clock, a failed spawn,
 //! Ctrl-C, a panic in the event callback), every child is stopped, and the run's bus resources
 //! and registry entry are removed before it returns or unwinds.
 
-pub mod bus;
 mod child;
 pub mod error;
 mod ladder;
@@ -24,9 +23,9 @@ mod run;
 pub mod spec;
 mod wake;
 
-pub use bus::BusDomain;
 pub use error::{SpawnError, SuperviseError};
 pub use outcome::{ExitHow, ProcessExit, RunOutcome, SupervisorEvent};
+pub use protocol::bus::BusDomain;
 pub use registry::{LiveProcess, LiveRun, PsTable, RegistryError, list_runs};
 pub use spec::{PlanError, ProcessSpec, RestartPolicy, Role, RunPlan, StopLadder};
 pub use wake::StopHandle;
@@ -34,14 +33,10 @@ pub use wake::StopHandle;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// Environment of every child: the run's iceoryx2 shm prefix (`cfg.global.prefix`).
-pub const ENV_BUS_PREFIX: &str = "YAMOR_BUS_PREFIX";
-/// Environment of every child: the run's iceoryx2 root folder (`cfg.global.set_root_path`).
-pub const ENV_BUS_ROOT: &str = "YAMOR_BUS_ROOT";
-/// Environment of every child: the run id (decimal).
-pub const ENV_RUN_ID: &str = "YAMOR_RUN_ID";
-/// Environment of every child: the run directory.
-pub const ENV_RUN_DIR: &str = "YAMOR_RUN_DIR";
+/// Environment of every child: the run's iceoryx2 prefix, root folder, run id and run directory.
+pub use protocol::bus::{
+    ENV_PREFIX as ENV_BUS_PREFIX, ENV_ROOT as ENV_BUS_ROOT, ENV_RUN_DIR, ENV_RUN_ID,
+};
 
 /// Runs `plan` to its end and cleans up; `on_event` hears of every start, exit and signal.
 ///

@@ -1,7 +1,7 @@
 //! The registry of live runs behind `yamor ps`: one small TOML file per run,
 //! `<registry>/<run_id>.toml`, written by the run's supervisor and removed at its end.
 
-use super::bus::BusDomain;
+use protocol::bus::BusDomain;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! What to run: the processes of one run, their roles and restart policies, and the stop ladder.
 
-use super::bus::BusDomain;
 use super::registry;
+use protocol::bus::BusDomain;
 use std::ffi::OsString;
 use std::path::PathBuf;
 use std::time::Duration;

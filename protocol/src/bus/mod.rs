@@ -14,9 +14,11 @@
 //! Isolation: every run has its own domain ([`BusDomain`]: an iceoryx2 prefix and root folder),
 //! so concurrent runs never see each other.
 
+mod domain;
 mod payload;
 mod services;
 
+pub use domain::{BusDomain, SHM_DIR};
 pub use payload::{
     Answer, Header, PROTOCOL_VERSION, Rejected, SENDER_MASTER, SENDER_SERVER, StateEnvelope,
     TickMessage, answer_kind,
@@ -27,31 +29,11 @@ pub use services::{
     TickNotifier, TickPublisher, TickSubscriber, decode_parameters, encode_parameters,
 };
 
-use std::path::PathBuf;
-
 /// Environment variable naming the run's iceoryx2 prefix.
 pub const ENV_PREFIX: &str = "YAMOR_BUS_PREFIX";
 /// Environment variable naming the run's iceoryx2 root folder.
 pub const ENV_ROOT: &str = "YAMOR_BUS_ROOT";
-
-/// A run's private iceoryx2 domain.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct BusDomain {
-    /// Prefix of every iceoryx2 file and shared-memory segment of the run.
-    pub prefix: String,
-    /// Root folder of the run's iceoryx2 files.
-    pub root: PathBuf,
-}
-
-impl BusDomain {
-    /// The domain named by [`ENV_PREFIX`] and [`ENV_ROOT`], as the supervisor sets them.
-    pub fn from_env() -> Result<BusDomain, BusError> {
-        let get = |name: &'static str| {
-            std::env::var(name).map_err(|_| BusError::Domain(format!("{name} is not set")))
-        };
-        Ok(BusDomain {
-            prefix: get(ENV_PREFIX)?,
-            root: PathBuf::from(get(ENV_ROOT)?),
-        })
-    }
-}
+/// Environment variable naming the run id (decimal).
+pub const ENV_RUN_ID: &str = "YAMOR_RUN_ID";
+/// Environment variable naming the run directory.
+pub const ENV_RUN_DIR: &str = "YAMOR_RUN_DIR";

@@ -1,8 +1,10 @@
 //! The run's own iceoryx2 domain (DEPENDENCIES.md, "Isolation of concurrent runs"): a short
 //! prefix for its shared-memory files in `/dev/shm` and a root folder for its other files. Every
-//! child gets both through the environment and sets `cfg.global.prefix` and
-//! `cfg.global.set_root_path(..)` from them; the supervisor removes both after the run.
+//! process gets both through the environment ([`super::ENV_PREFIX`], [`super::ENV_ROOT`]) and
+//! [`super::Bus::open`] sets `cfg.global.prefix` and `cfg.global.set_root_path(..)` from them;
+//! the supervisor removes both after the run.
 
+use super::BusError;
 use std::io;
 use std::path::{Component, Path, PathBuf};
 
@@ -19,6 +21,18 @@ pub struct BusDomain {
 }
 
 impl BusDomain {
+    /// The domain named by [`super::ENV_PREFIX`] and [`super::ENV_ROOT`], as the supervisor
+    /// sets them.
+    pub fn from_env() -> Result<BusDomain, BusError> {
+        let get = |name: &'static str| {
+            std::env::var(name).map_err(|_| BusError::Domain(format!("{name} is not set")))
+        };
+        Ok(BusDomain {
+            prefix: get(super::ENV_PREFIX)?,
+            root: PathBuf::from(get(super::ENV_ROOT)?),
+        })
+    }
+
     /// The domain of run `run_id`: prefix `yr<hex>_`, root `<tmp>/yamor-bus/<hex>`. Both stay
     /// short (the unix socket path limit is about 100 bytes and iceoryx2 appends its own names).
     pub fn for_run(run_id: u64) -> BusDomain {
@@ -89,7 +103,6 @@ fn remove_prefixed(dir: &Path, prefix: &str) -> io::Result<usize> {
             Err(e) => return Err(e),
         }
     }
-    tracing::debug!(dir = %dir.display(), prefix, removed, "removed shm entries");
     Ok(removed)
 }
 
