@@ -108,6 +108,19 @@ fn a_run_is_one_os_process_per_module() {
             .count(),
         1
     );
+    // `yamor ps` lists the run and its processes.
+    let ps = sandbox.yamor(&["ps"], Duration::from_secs(30));
+    let listing = text(&ps);
+    assert!(ps.status.success(), "{listing}");
+    assert!(
+        listing.contains(&format!("{:x}", live.run_id))
+            || listing.contains(&live.run_id.to_string()),
+        "{listing}"
+    );
+    assert!(
+        listing.contains("module-12") && listing.contains("physics-server"),
+        "{listing}"
+    );
     // Ctrl-C ends the run cleanly: summary written, processes gone, bus resources removed.
     // SAFETY: plain kill(2) on our own child.
     unsafe { libc::kill(sandbox.pid(yamor) as i32, libc::SIGINT) };
