@@ -10,8 +10,6 @@ use launch::supervisor::{
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// Longest any supervised run of these tests may take.
-
 fn fake_bus_files(bus: &BusDomain) -> (Vec<PathBuf>, PathBuf) {
     let ours = vec![
         PathBuf::from(format!("/dev/shm/{}abc", bus.prefix)),

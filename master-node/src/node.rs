@@ -8,15 +8,14 @@
 
 use crate::schedule::{Master, ParameterChange};
 use protocol::bus::{
-    Answer, Bus, BusDomain, BusError, Header, ParameterPublisher, Rejected, SENDER_MASTER,
-    SENDER_SERVER, answer_kind, encode_parameters,
+    Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, SENDER_MASTER, TickError,
+    encode_parameters,
 };
-use protocol::message::{ParameterMessage, SetpointMessage, Tick};
+use protocol::message::{ParameterMessage, Tick};
 use protocol::scenario::{Scenario, ScenarioError};
-use protocol::signals::stop_requested;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// How the master process is started.
 #[derive(Debug, Clone)]
@@ -38,8 +37,8 @@ pub enum MasterError {
     Scenario(#[from] ScenarioError),
     #[error(transparent)]
     Bus(#[from] BusError),
-    #[error("no tick from the physics server for {0:?}: it is gone")]
-    ServerSilent(Duration),
+    #[error(transparent)]
+    Tick(#[from] TickError),
 }
 
 /// What the master process did.
@@ -100,72 +99,14 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
         })
         .collect();
     let bus = Bus::open("master", &options.bus, robot.len())?;
-    let (ticks, tick_listener, answers, answer_notifier) = bus.participant_ports()?;
-    let parameters = bus.parameter_publisher()?;
     let run_id = options.run_id;
+    let mut barrier = Participant::new(&bus, SENDER_MASTER, run_id, options.silence_timeout)?;
+    let parameters = bus.parameter_publisher()?;
     let mut report = MasterReport::default();
     publish(&parameters, run_id, 0, &vector)?;
     report.vectors += 1;
-
-    let idle = SetpointMessage {
-        target: 0.0,
-        rate: 0.0,
-        x: 0.0,
-        v: 0.0,
-        parent_age: u32::MAX,
-    };
-    let mut started = false;
-    let mut last_tick_at = Instant::now();
     let mut sent = Vec::new();
-    loop {
-        if stop_requested(stop) {
-            break;
-        }
-        if !started {
-            let hello = Answer {
-                header: Header::new(SENDER_MASTER, run_id, 0),
-                kind: answer_kind::HELLO,
-                setpoint: idle,
-            };
-            answers
-                .send_copy(hello)
-                .map_err(send_error("yamor/answer"))?;
-            answer_notifier
-                .notify()
-                .map_err(send_error("yamor/answer"))?;
-        }
-        let wait = Duration::from_millis(if started { 500 } else { 50 });
-        let _ = tick_listener.timed_wait(|_| {}, wait);
-        let mut tick = None;
-        while let Ok(Some(sample)) = ticks.receive() {
-            let t = *sample.payload();
-            match t.header.check(run_id) {
-                Ok(()) if t.header.sender == SENDER_SERVER => tick = Some(t),
-                Ok(()) => {
-                    report.rejected += 1;
-                    let why = Rejected::Sender {
-                        got: t.header.sender,
-                        expected: SENDER_SERVER,
-                    };
-                    tracing::warn!(%why, "tick rejected");
-                }
-                Err(why) => {
-                    report.rejected += 1;
-                    tracing::warn!(%why, "tick rejected");
-                }
-            }
-        }
-        let Some(tick) = tick else {
-            if started && last_tick_at.elapsed() > options.silence_timeout {
-                return Err(MasterError::ServerSilent(options.silence_timeout));
-            }
-            continue;
-        };
-        started = true;
-        last_tick_at = Instant::now();
-        if tick.stop != 0 {
-            break;
-        }
+    while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
         sent.clear();
         master.on_tick(k, &mut sent);
@@ -179,16 +120,9 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
             report.vectors += 1;
             tracing::info!(tick = k, changes = sent.len(), "parameters sent");
         }
-        let ack = Answer {
-            header: Header::new(SENDER_MASTER, run_id, k),
-            kind: answer_kind::ACK,
-            setpoint: idle,
-        };
-        answers.send_copy(ack).map_err(send_error("yamor/answer"))?;
-        answer_notifier
-            .notify()
-            .map_err(send_error("yamor/answer"))?;
+        barrier.acknowledge(k)?;
         report.ticks += 1;
     }
+    report.rejected = barrier.rejected();
     Ok(report)
 }

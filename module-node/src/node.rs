@@ -8,15 +8,14 @@
 
 use crate::firmware::{Firmware, FirmwareConfig, Inbound};
 use protocol::bus::{
-    Answer, Bus, BusDomain, BusError, Header, Rejected, SENDER_MASTER, SENDER_SERVER,
-    StateEnvelope, answer_kind, decode_parameters,
+    Bus, BusDomain, BusError, Header, Participant, Rejected, SENDER_MASTER, StateEnvelope,
+    TickError, answer_kind, decode_parameters,
 };
-use protocol::message::{SetpointMessage, Tick};
+use protocol::message::Tick;
 use protocol::scenario::{Scenario, ScenarioError};
-use protocol::signals::stop_requested;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// How a module process is started.
 #[derive(Debug, Clone)]
@@ -42,8 +41,8 @@ pub enum ModuleError {
     NoSuchModule(usize),
     #[error(transparent)]
     Bus(#[from] BusError),
-    #[error("no tick from the physics server for {0:?}: it is gone")]
-    ServerSilent(Duration),
+    #[error(transparent)]
+    Tick(#[from] TickError),
 }
 
 /// What a module process did.
@@ -72,7 +71,8 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let parent = robot.modules[me].parent();
     let mut firmware = Firmware::new(config);
     let bus = Bus::open(&format!("module-{me}"), &options.bus, robot.len())?;
-    let (ticks, tick_listener, answers, answer_notifier) = bus.participant_ports()?;
+    let run_id = options.run_id;
+    let mut barrier = Participant::new(&bus, me as u32, run_id, options.silence_timeout)?;
     let state_publisher = bus.state_publisher(me)?;
     let state_subscriber = parent.map(|p| bus.state_subscriber(p)).transpose()?;
     let parameters = bus.parameter_subscriber()?;
@@ -80,97 +80,25 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let mut report = ModuleReport::default();
     let mut pending: Vec<(Tick, Inbound)> = Vec::new();
     let mut inbox: Vec<Inbound> = Vec::new();
-    let mut last_tick_at = Instant::now();
-    let mut started = false;
-    let run_id = options.run_id;
-    let reject = |report: &mut ModuleReport, why: Rejected| {
+    let mut reject = |why: Rejected| {
         report.rejected += 1;
         tracing::warn!(%why, "message rejected");
     };
-    loop {
-        if stop_requested(stop) {
-            break;
-        }
-        if !started {
-            let hello = Answer {
-                header: Header::new(me as u32, run_id, 0),
-                kind: answer_kind::HELLO,
-                setpoint: idle_setpoint(),
-            };
-            answers
-                .send_copy(hello)
-                .map_err(send_error("yamor/answer"))?;
-            answer_notifier
-                .notify()
-                .map_err(send_error("yamor/answer"))?;
-        }
-        let wait = if started {
-            Duration::from_millis(500)
-        } else {
-            Duration::from_millis(50)
-        };
-        let _ = tick_listener.timed_wait(|_| {}, wait);
-        // The newest valid tick.
-        let mut tick = None;
-        while let Ok(Some(sample)) = ticks.receive() {
-            let t = *sample.payload();
-            match t.header.check(run_id) {
-                Ok(()) if t.header.sender == SENDER_SERVER => tick = Some(t),
-                Ok(()) => reject(
-                    &mut report,
-                    Rejected::Sender {
-                        got: t.header.sender,
-                        expected: SENDER_SERVER,
-                    },
-                ),
-                Err(why) => reject(&mut report, why),
-            }
-        }
-        let Some(tick) = tick else {
-            if started && last_tick_at.elapsed() > options.silence_timeout {
-                return Err(ModuleError::ServerSilent(options.silence_timeout));
-            }
-            continue;
-        };
-        started = true;
-        last_tick_at = Instant::now();
-        if tick.stop != 0 {
-            break;
-        }
+    while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
-        if let Some(sub) = &state_subscriber {
+        if let (Some(sub), Some(parent)) = (&state_subscriber, parent) {
             while let Ok(Some(sample)) = sub.receive() {
                 let env: StateEnvelope = *sample.payload();
-                let expected = parent.map_or(u32::MAX, |p| p as u32);
-                match env.header.check(run_id) {
-                    Ok(()) if env.header.sender == expected => {
-                        pending.push((env.header.tick, Inbound::State(env.state)));
-                    }
-                    Ok(()) => reject(
-                        &mut report,
-                        Rejected::Sender {
-                            got: env.header.sender,
-                            expected,
-                        },
-                    ),
-                    Err(why) => reject(&mut report, why),
+                match check(&env.header, run_id, parent as u32) {
+                    Ok(()) => pending.push((env.header.tick, Inbound::State(env.state))),
+                    Err(why) => reject(why),
                 }
             }
         }
         while let Ok(Some(sample)) = parameters.receive() {
             let header = *sample.user_header();
-            if let Err(why) = header.check(run_id) {
-                reject(&mut report, why);
-                continue;
-            }
-            if header.sender != SENDER_MASTER {
-                reject(
-                    &mut report,
-                    Rejected::Sender {
-                        got: header.sender,
-                        expected: SENDER_MASTER,
-                    },
-                );
+            if let Err(why) = check(&header, run_id, SENDER_MASTER) {
+                reject(why);
                 continue;
             }
             match decode_parameters(sample.payload()) {
@@ -180,7 +108,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                         .filter(|p| p.module_index() == me)
                         .map(|p| (header.tick, Inbound::Parameters(p))),
                 ),
-                None => reject(&mut report, Rejected::Malformed("parameter vector")),
+                None => reject(Rejected::Malformed("parameter vector")),
             }
         }
         // Deliver what was sent during earlier ticks; keep the rest for later.
@@ -203,29 +131,21 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                 .send_copy(env)
                 .map_err(send_error("yamor/state"))?;
         }
-        let answer = Answer {
-            header: Header::new(me as u32, run_id, k),
-            kind: answer_kind::SETPOINT,
-            setpoint: out.setpoint,
-        };
-        answers
-            .send_copy(answer)
-            .map_err(send_error("yamor/answer"))?;
-        answer_notifier
-            .notify()
-            .map_err(send_error("yamor/answer"))?;
+        barrier.answer(k, answer_kind::SETPOINT, out.setpoint)?;
         report.ticks += 1;
     }
-    report.rejected += firmware.rejected();
+    report.rejected += firmware.rejected() + barrier.rejected();
     Ok(report)
 }
 
-fn idle_setpoint() -> SetpointMessage {
-    SetpointMessage {
-        target: 0.0,
-        rate: 0.0,
-        x: 0.0,
-        v: 0.0,
-        parent_age: u32::MAX,
+/// Checks a message's version, run id and sender.
+fn check(header: &Header, run_id: u64, sender: u32) -> Result<(), Rejected> {
+    header.check(run_id)?;
+    if header.sender != sender {
+        return Err(Rejected::Sender {
+            got: header.sender,
+            expected: sender,
+        });
     }
+    Ok(())
 }

@@ -10,6 +10,7 @@ pub mod bus;
 pub mod geometry;
 pub mod message;
 pub mod pose;
+pub mod process;
 pub mod robot;
 pub mod scenario;
 pub mod signals;

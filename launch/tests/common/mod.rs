@@ -11,7 +11,6 @@ use std::sync::mpsc::{self, Receiver};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 /// Longest any supervised run of these tests may take.
-
 pub const LIMIT: Duration = Duration::from_secs(20);
 
 /// A run id no other test (of this or a concurrent test process) uses.

@@ -15,10 +15,12 @@
 //! so concurrent runs never see each other.
 
 mod domain;
+mod participant;
 mod payload;
 mod services;
 
 pub use domain::{BusDomain, SHM_DIR};
+pub use participant::{Participant, TickError};
 pub use payload::{
     Answer, Header, PROTOCOL_VERSION, Rejected, SENDER_MASTER, SENDER_SERVER, StateEnvelope,
     TickMessage, answer_kind,
