@@ -51,6 +51,15 @@ pub fn load(path: &Path, overrides: Overrides) -> Result<Scenario, InputError> {
             return Err(InputError::Duration(d));
         }
         file.duration = d;
+        // A shorter run simply never reaches the later changes.
+        let before = file.changes.len();
+        file.changes.retain(|c| c.time < d);
+        if file.changes.len() < before {
+            tracing::warn!(
+                dropped = before - file.changes.len(),
+                "--duration {d} s ends the run before some scripted changes"
+            );
+        }
     }
     if let Some(s) = overrides.seed {
         file.seed = s;
