@@ -230,14 +230,13 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             half = core.row().root.position;
         }
     }
-    let mut last = TickMessage {
+    let last = TickMessage {
         header: Header::new(SENDER_SERVER, options.run_id, ran),
         stop: 1,
         modules: roll.modules as u32,
         root: core.world().root_pose(),
         angles: [0.0; MAX_MODULES],
     };
-    last.stop = 1;
     publish_tick(&tick_pub, &tick_notify, last)?;
     writer.finish().map_err(record_error(&telemetry_path))?;
     let end = core.world().root_pose().position;
