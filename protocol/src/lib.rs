@@ -5,9 +5,11 @@
 //! - [`geometry`]: the YaMoR module's dimensions and docking faces.
 //! - [`message`]: what modules, the master and the physics server say to each other.
 //! - [`units`]: the CPG's fixed constants (paper Table I).
+//! - [`scenario`]: what a run is; [`bus`]: the iceoryx2 bus; [`link`]: the Bluetooth link model.
 
 pub mod bus;
 pub mod geometry;
+pub mod link;
 pub mod message;
 pub mod pose;
 pub mod process;
