@@ -1,10 +1,14 @@
 //! The YaMoR master: the process that sets the CPG parameters of every module.
 //!
-//! This crate holds the master's logic as a library. Today that is the [`Master`] taking part in
-//! the lockstep protocol and sending scripted [`ParameterChange`]s; Powell's method, Brent's line
-//! search and the fitness estimator join it in later work.
+//! This crate holds the master's logic as a library:
+//! - [`Master`] takes part in the lockstep protocol and sends scripted [`ParameterChange`]s;
+//! - [`optimize`] is the online optimiser's numerical core: Brent's line search, Powell's
+//!   direction-set method with re-evaluation, the parameter space of a robot and the fitness
+//!   estimator, all as serialisable ask/tell state machines (not yet driven by the master);
+//! - [`node`] is the master process on the bus.
 
 pub mod node;
+pub mod optimize;
 mod schedule;
 
 pub use schedule::{Master, ParameterChange};

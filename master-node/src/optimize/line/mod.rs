@@ -23,14 +23,18 @@
 //!
 //! **Evaluation bound.** A search never asks for more than [`LineConfig::max_evaluations`] values;
 //! if it runs out it is done with the best point seen and `converged: false` (this also stops a
-//! search along an unbounded line on which the function decreases forever). Bracketing a bounded
-//! line of width `W` from step `s` takes about `2 + log(W / s) / log(1.618)` evaluations (each
-//! extrapolation at least multiplies the step by 1.618); `brent` then needs at most about
-//! `log(W / tolerance) / log(1.618)` golden-section steps, fewer when parabolic steps succeed. For
-//! a phase line (W = 2 pi, s = 1 rad, tolerance 0.1 rad) that is 4-6 + 5-9 evaluations.
+//! search along an unbounded line on which the function decreases forever). Within that cap:
+//! bracketing a line of width `W` from step `s` takes at most about `3 + log(W / s) / log(1.618)`
+//! evaluations (each extrapolation multiplies the step by at least 1.618, and a bounded line ends
+//! at its edge); `brent` then needs about `log(W / tolerance) / log(1.618)` evaluations when its
+//! parabolic steps fail (pure golden section: a kink, a minimum on the boundary), fewer when they
+//! succeed, and Brent's safeguards keep its worst case within a small multiple of that. Measured: 7-8 evaluations for a
+//! sinusoidal phase line (W = 2 pi, s = 1 rad, tolerance 0.1 rad; the paper reports fewer than 10),
+//! 8 for a parabola to 1e-6, 12 for a minimum on a bound to 1e-4, 31 for `|x - 1.3| + 0.1 x^2` to
+//! 1e-6.
 //!
 //! The state is the list of values told so far; the next question is found by running the
-//! deterministic algorithm over them again ([`algorithm`] holds the transcription). That keeps the
+//! deterministic algorithm over them again (`algorithm.rs` holds the transcription). That keeps the
 //! algorithm a straight transcription of NR and makes the state trivially serialisable; a re-run
 //! costs at most `max_evaluations` steps.
 
