@@ -4,11 +4,15 @@
 //! - [`Master`] takes part in the lockstep protocol and sends scripted [`ParameterChange`]s;
 //! - [`optimize`] is the online optimiser's numerical core: Brent's line search, Powell's
 //!   direction-set method with re-evaluation, the parameter space of a robot and the fitness
-//!   estimator, all as serialisable ask/tell state machines (not yet driven by the master);
+//!   estimator, all as serialisable ask/tell state machines;
+//! - [`OptimizingMaster`] drives them tick by tick: sets a gait, measures the root's speed, tells
+//!   Powell, sets the next gait (not yet wired into the runners);
 //! - [`node`] is the master process on the bus.
 
 pub mod node;
+mod online_master;
 pub mod optimize;
 mod schedule;
 
+pub use online_master::{EvaluationRecord, OptimizingMaster, OptimizingMasterError};
 pub use schedule::{Master, ParameterChange};

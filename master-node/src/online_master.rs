@@ -1,0 +1,195 @@
+//! The master running the online optimisation (paper Section V.C): it sets a gait, measures the
+//! root's speed over whole CPG periods until the estimate settles, tells Powell, and sets the next
+//! gait, without ever resetting the robot.
+//!
+//! It sees what the physics server publishes each tick (the root's position in the ground plane)
+//! and answers with the parameter messages it sends, like the scripted [`crate::Master`].
+
+use crate::optimize::{
+    Candidate, Estimate, FitnessConfig, FitnessConfigError, FitnessEstimator, OnlineAsk,
+    OnlinePowell, OnlinePowellError, PowellEvent, PowellTellError, PushError,
+};
+use protocol::message::{ParameterMessage, Tick};
+use serde::{Deserialize, Serialize};
+
+/// One fitness evaluation, as the records keep it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvaluationRecord {
+    /// Evaluation number, from 0.
+    pub index: usize,
+    /// Tick at which its gait was sent.
+    pub started: Tick,
+    /// Tick at which its fitness was accepted.
+    pub ended: Tick,
+    /// Powell iteration and line it belongs to.
+    pub iteration: usize,
+    /// The optimiser's vector.
+    pub vector: Vec<f64>,
+    /// Speed estimate of each period, m/s.
+    pub estimates: Vec<f64>,
+    /// Fitness: the mean of the last three estimates, m/s.
+    pub fitness: f64,
+    /// Whether the estimates agreed within the tolerance.
+    pub settled: bool,
+    /// Best fitness so far, m/s.
+    pub best: f64,
+}
+
+/// The optimising master failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OptimizingMasterError {
+    #[error(transparent)]
+    Optimizer(#[from] OnlinePowellError),
+    #[error(transparent)]
+    Fitness(#[from] FitnessConfigError),
+    #[error(transparent)]
+    Tell(#[from] PowellTellError),
+    #[error(transparent)]
+    Position(#[from] PushError),
+}
+
+/// The gait being evaluated.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Running {
+    candidate: Candidate,
+    started: Tick,
+    estimator: FitnessEstimator,
+}
+
+/// The master's optimisation loop, tick by tick.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct OptimizingMaster {
+    optimizer: OnlinePowell,
+    fitness: FitnessConfig,
+    running: Option<Running>,
+    records: Vec<EvaluationRecord>,
+    best: Option<f64>,
+    finished: bool,
+}
+
+impl OptimizingMaster {
+    /// Optimises from `optimizer`'s start gait with the fitness settings `fitness`.
+    pub fn new(
+        optimizer: OnlinePowell,
+        fitness: FitnessConfig,
+    ) -> Result<OptimizingMaster, OptimizingMasterError> {
+        FitnessEstimator::new(fitness)?;
+        Ok(OptimizingMaster {
+            optimizer,
+            fitness,
+            running: None,
+            records: Vec::new(),
+            best: None,
+            finished: false,
+        })
+    }
+
+    /// The evaluations so far.
+    pub fn records(&self) -> &[EvaluationRecord] {
+        &self.records
+    }
+
+    /// Whether Powell's method has stopped (the best gait is then running).
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The optimiser.
+    pub fn optimizer(&self) -> &OnlinePowell {
+        &self.optimizer
+    }
+
+    /// Handles tick `tick`, the root at `root` (x, y in m) at its start. Appends the parameter
+    /// messages to send to `out`; returns the evaluation that ended at this tick, if any.
+    pub fn on_tick(
+        &mut self,
+        tick: Tick,
+        root: [f64; 2],
+        out: &mut Vec<ParameterMessage>,
+    ) -> Result<Option<EvaluationRecord>, OptimizingMasterError> {
+        if self.finished {
+            return Ok(None);
+        }
+        let mut ended = None;
+        if let Some(running) = self.running.as_mut() {
+            let Some(estimate) = running.estimator.push(root[0], root[1])? else {
+                return Ok(None);
+            };
+            if let Some(running) = self.running.take() {
+                ended = Some(self.record(tick, running, estimate)?);
+            }
+        }
+        // Nothing runs yet, or an evaluation just ended: set the next gait, measured from here.
+        self.start_next(tick, out)?;
+        if let Some(running) = self.running.as_mut() {
+            running.estimator.push(root[0], root[1])?;
+        }
+        Ok(ended)
+    }
+
+    fn record(
+        &mut self,
+        tick: Tick,
+        running: Running,
+        estimate: Estimate,
+    ) -> Result<EvaluationRecord, OptimizingMasterError> {
+        let iteration = self.optimizer.powell().iteration();
+        let events = self.optimizer.tell(estimate.fitness)?;
+        let best = self
+            .best
+            .map_or(estimate.fitness, |b| b.max(estimate.fitness));
+        self.best = Some(best);
+        for event in &events {
+            if let PowellEvent::IterationEnd { iteration, .. } = event {
+                tracing::info!(iteration, best, "Powell iteration done");
+            }
+        }
+        let record = EvaluationRecord {
+            index: self.records.len(),
+            started: running.started,
+            ended: tick,
+            iteration,
+            vector: running.candidate.vector,
+            estimates: estimate.estimates,
+            fitness: estimate.fitness,
+            settled: estimate.settled,
+            best,
+        };
+        self.records.push(record.clone());
+        Ok(record)
+    }
+
+    /// Asks Powell for the next gait and sends it (or the best gait when Powell is done).
+    fn start_next(
+        &mut self,
+        tick: Tick,
+        out: &mut Vec<ParameterMessage>,
+    ) -> Result<(), OptimizingMasterError> {
+        match self.optimizer.next() {
+            OnlineAsk::Evaluate(candidate) => {
+                send(&candidate, out);
+                self.running = Some(Running {
+                    candidate,
+                    started: tick,
+                    estimator: FitnessEstimator::new(self.fitness)?,
+                });
+            }
+            OnlineAsk::Done { best, .. } => {
+                send(&best, out);
+                self.finished = true;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn send(candidate: &Candidate, out: &mut Vec<ParameterMessage>) {
+    out.extend(candidate.gait.iter().map(|g| ParameterMessage {
+        module: g.module as u32,
+        energy: g.energy,
+        phase: g.phase,
+    }));
+}
+
+#[cfg(test)]
+mod tests;
