@@ -17,6 +17,8 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario (or a robot file) in one process (lockstep, in-memory bus).
     Sim(SimArgs),
+    /// Run a scenario's online optimisation (its [optimizer] section) in one process.
+    Optimize(SimArgs),
     /// Run a scenario as processes: one per module, a master, a physics server, over iceoryx2.
     Run(RunArgs),
     /// List live runs and their processes.

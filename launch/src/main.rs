@@ -7,7 +7,7 @@ use launch::bench;
 use launch::cli::{BenchArgs, CheckArgs, Cli, Command, RunArgs, SimArgs};
 use launch::input::{self, Overrides};
 use launch::run::run_processes;
-use launch::sim::run_sim;
+use launch::sim::{run_sim, run_with_master};
 use launch::supervisor::{PsTable, list_runs, registry};
 use physics_server::summary::Summary;
 use protocol::scenario::Scenario;
@@ -26,6 +26,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(args) => sim(args),
+        Command::Optimize(args) => optimize(args),
         Command::Run(args) => run(args),
         Command::Ps => ps(),
         Command::Check(args) => check(args),
@@ -90,6 +91,31 @@ fn sim(args: SimArgs) -> Result<()> {
     let summary = run_sim(&scenario, scenario_file, &out, &progress_bar("sim"))
         .with_context(|| format!("yamor sim {}", args.file.display()))?;
     report(&summary, &out);
+    Ok(())
+}
+
+fn optimize(args: SimArgs) -> Result<()> {
+    let overrides = Overrides {
+        duration: args.duration,
+        seed: args.seed,
+        realtime: false,
+    };
+    let scenario = input::load(&args.file, overrides)?;
+    let master = launch::optimize::optimizing_master(&scenario)
+        .with_context(|| format!("yamor optimize {}", args.file.display()))?;
+    let out = default_out(&scenario, args.out);
+    let (summary, _) = run_with_master(
+        &scenario,
+        Some(&args.file),
+        &out,
+        &progress_bar("optimize"),
+        master,
+    )
+    .with_context(|| format!("yamor optimize {}", args.file.display()))?;
+    report(&summary, &out);
+    if let Ok(text) = std::fs::read_to_string(out.join("optimization.toml")) {
+        println!("{text}");
+    }
     Ok(())
 }
 

@@ -1,8 +1,10 @@
 //! `yamor sim`: run a robot in one process and write its run directory.
 
+use crate::optimize::{EvaluationLog, OptimizationSummary};
 use crate::run_dir::{RunDir, RunDirError, RunInfo};
 use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
+use master_node::{Master, MasterLogic};
 use physics_server::BuildError;
 use physics_server::summary::{Summary, Track};
 use physics_server::telemetry::TelemetryWriter;
@@ -23,6 +25,8 @@ pub enum SimError {
     Build(#[from] BuildError),
     #[error(transparent)]
     RunDir(#[from] RunDirError),
+    #[error("the master failed: {0}")]
+    Master(String),
     #[error("cannot write telemetry to {path}: {source}")]
     Telemetry {
         path: std::path::PathBuf,
@@ -45,6 +49,27 @@ pub fn run_sim(
     out: &Path,
     progress: &ProgressBar,
 ) -> Result<Summary, SimError> {
+    let master = Master::new(SimConfig::from_scenario(scenario).changes);
+    let (summary, _) = run_with_master(
+        scenario,
+        scenario_file,
+        out,
+        progress,
+        MasterLogic::Scripted(master),
+    )?;
+    Ok(summary)
+}
+
+/// [`run_sim`] with a given master; with an optimising master every evaluation is appended to
+/// `evaluations.csv` as it ends and `optimization.toml` is written at the end. Returns the
+/// summary and the master as it ended.
+pub fn run_with_master(
+    scenario: &Scenario,
+    scenario_file: Option<&Path>,
+    out: &Path,
+    progress: &ProgressBar,
+    master: MasterLogic,
+) -> Result<(Summary, MasterLogic), SimError> {
     let ticks = ticks_for(scenario.file.duration)?;
     let config = SimConfig::from_scenario(scenario);
     let robot = scenario.robot.clone();
@@ -67,7 +92,16 @@ pub fn run_sim(
         source,
     };
     let mut writer = TelemetryWriter::new(dir.telemetry_file()?, &robot).map_err(io_error)?;
-    let mut sim = Simulation::new(robot, &config)?;
+    let mut evaluations = match master {
+        MasterLogic::Optimizing(_) => Some(EvaluationLog::create(dir.path()).map_err(
+            |source| SimError::Telemetry {
+                path: dir.path().join("evaluations.csv"),
+                source,
+            },
+        )?),
+        MasterLogic::Scripted(_) => None,
+    };
+    let mut sim = Simulation::with_master(robot, &config, master)?;
     let started = Instant::now();
     let start = sim.world().root_pose().position;
     let mut half = start;
@@ -77,6 +111,18 @@ pub fn run_sim(
         writer.write(row).map_err(io_error)?;
         if k == ticks / 2 {
             half = row.root.position;
+        }
+        if let (Some(log), Some(record)) = (evaluations.as_mut(), sim.evaluation()) {
+            log.append(record).map_err(|source| SimError::Telemetry {
+                path: out.join("evaluations.csv"),
+                source,
+            })?;
+            tracing::info!(
+                evaluation = record.index,
+                fitness = record.fitness,
+                best = record.best,
+                "evaluated"
+            );
         }
         if k % 50 == 0 {
             progress.set_position(k);
@@ -94,5 +140,13 @@ pub fn run_sim(
         wall,
     );
     dir.write_summary(&summary)?;
-    Ok(summary)
+    if let Some(e) = sim.master_error() {
+        return Err(SimError::Master(e.to_string()));
+    }
+    if let Some(result) = sim.master().optimizer().and_then(OptimizationSummary::of) {
+        let path = dir.path().join("optimization.toml");
+        let text = toml::to_string_pretty(&result).map_err(|e| SimError::Master(e.to_string()))?;
+        std::fs::write(&path, text).map_err(|source| SimError::Telemetry { path, source })?;
+    }
+    Ok((summary, sim.into_master()))
 }

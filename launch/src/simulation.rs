@@ -9,7 +9,7 @@
 //! Messages sent during tick k are delivered at tick k + 1. The multi-process run follows the same
 //! steps with the same library code, over iceoryx2 instead of [`CpgNetwork`]'s in-memory queues.
 
-use master_node::{Master, ParameterChange};
+use master_node::{EvaluationRecord, Master, MasterLogic, OptimizingMasterError, ParameterChange};
 use module_node::CpgNetwork;
 use physics_server::telemetry::TelemetryRow;
 use physics_server::{BuildError, RobotWorld, ServerCore, WorldConfig};
@@ -34,8 +34,10 @@ pub struct Simulation {
     robot: Robot,
     core: ServerCore,
     cpg: CpgNetwork,
-    master: Master,
+    master: MasterLogic,
     sent: Vec<ParameterMessage>,
+    evaluation: Option<EvaluationRecord>,
+    master_error: Option<OptimizingMasterError>,
 }
 
 impl SimConfig {
@@ -56,13 +58,45 @@ impl SimConfig {
 impl Simulation {
     /// Builds the world and the firmware of every module at tick 0.
     pub fn new(robot: Robot, config: &SimConfig) -> Result<Simulation, BuildError> {
+        let master = MasterLogic::Scripted(Master::new(config.changes.clone()));
+        Simulation::with_master(robot, config, master)
+    }
+
+    /// Builds the world and the firmware, with `master` as the master (`config.changes` unused).
+    pub fn with_master(
+        robot: Robot,
+        config: &SimConfig,
+        master: MasterLogic,
+    ) -> Result<Simulation, BuildError> {
         Ok(Simulation {
             core: ServerCore::new(&robot, &config.world)?,
             cpg: CpgNetwork::new(&robot, config.seed),
-            master: Master::new(config.changes.clone()),
+            master,
             robot,
             sent: Vec::new(),
+            evaluation: None,
+            master_error: None,
         })
+    }
+
+    /// The master.
+    pub fn master(&self) -> &MasterLogic {
+        &self.master
+    }
+
+    /// Ends the simulation, keeping the master (its records and optimiser state).
+    pub fn into_master(self) -> MasterLogic {
+        self.master
+    }
+
+    /// The fitness evaluation that ended during the last tick, if any.
+    pub fn evaluation(&self) -> Option<&EvaluationRecord> {
+        self.evaluation.as_ref()
+    }
+
+    /// The master's failure, if it failed (it then sends nothing more).
+    pub fn master_error(&self) -> Option<&OptimizingMasterError> {
+        self.master_error.as_ref()
     }
 
     /// The robot being simulated.
@@ -99,7 +133,17 @@ impl Simulation {
             self.core.apply(i, &out.setpoint);
         }
         self.sent.clear();
-        self.master.on_tick(tick, &mut self.sent);
+        let root = self.core.row().root.position;
+        self.evaluation = None;
+        if self.master_error.is_none() {
+            match self
+                .master
+                .on_tick(tick, [root[0], root[1]], &mut self.sent)
+            {
+                Ok(evaluation) => self.evaluation = evaluation,
+                Err(e) => self.master_error = Some(e),
+            }
+        }
         for &p in &self.sent {
             self.cpg.send_parameters(p);
         }

@@ -9,10 +9,12 @@
 //!   Powell, sets the next gait (not yet wired into the runners);
 //! - [`node`] is the master process on the bus.
 
+mod logic;
 pub mod node;
 mod online_master;
 pub mod optimize;
 mod schedule;
 
+pub use logic::MasterLogic;
 pub use online_master::{EvaluationRecord, OptimizingMaster, OptimizingMasterError};
 pub use schedule::{Master, ParameterChange};

@@ -59,6 +59,36 @@ pub struct ScenarioFile {
     /// Parameter changes the master sends during the run.
     #[serde(default, rename = "change", skip_serializing_if = "Vec::is_empty")]
     pub changes: Vec<ChangeSpec>,
+    /// Online optimisation: the master runs Powell's method for the whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimizer: Option<OptimizerSpec>,
+}
+
+/// Where the optimisation starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OptimizerStart {
+    /// Random parameters drawn from the scenario's seed (the paper's "optimisation from scratch").
+    #[default]
+    Random,
+    /// The gait in the robot file.
+    Robot,
+}
+
+/// The `[optimizer]` section of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizerSpec {
+    /// Random start (default) or the robot file's gait.
+    #[serde(default)]
+    pub start: OptimizerStart,
+    /// Mirrored limbs share parameters (default true; the paper's symmetric robots).
+    #[serde(default = "yes")]
+    pub symmetric: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_deadline() -> f64 {
@@ -160,6 +190,12 @@ impl Scenario {
                 return Err(field("change.phase", at("not a finite number")));
             }
         }
+        if file.optimizer.is_some() && !file.changes.is_empty() {
+            return Err(field(
+                "change",
+                "scripted changes and an [optimizer] section exclude each other".into(),
+            ));
+        }
         Ok(Scenario {
             file,
             robot_path,
@@ -181,6 +217,7 @@ impl Scenario {
             clock: ClockMode::Lockstep,
             deadline: default_deadline(),
             changes: Vec::new(),
+            optimizer: None,
         };
         Scenario::new(file, robot_path.clone(), robot, &robot_path)
     }

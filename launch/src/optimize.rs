@@ -1,0 +1,147 @@
+//! `yamor optimize`: online optimisation in one process. The master runs Powell's method on the
+//! walking robot for the scenario's duration; every evaluation is recorded as it ends.
+
+use master_node::optimize::{
+    FitnessConfig, GeneKind, OnlinePowell, OnlinePowellError, ParameterSpace, SpaceError,
+    genes_from_robot, paper_config,
+};
+use master_node::{EvaluationRecord, MasterLogic, OptimizingMaster, OptimizingMasterError};
+use protocol::Robot;
+use protocol::scenario::{OptimizerSpec, OptimizerStart, Scenario};
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::Path;
+
+/// The optimising master could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum OptimizerSetupError {
+    #[error("the scenario has no [optimizer] section")]
+    NoOptimizer,
+    #[error("the robot's parameter space: {0}")]
+    Space(#[from] SpaceError),
+    #[error(transparent)]
+    Powell(#[from] OnlinePowellError),
+    #[error(transparent)]
+    Master(#[from] OptimizingMasterError),
+}
+
+/// The start gait: the robot file's, or random (E uniform in [0.05, pi/4], phi in [0, 2 pi)) for
+/// every gene, drawn from `seed`.
+fn start_gait(
+    robot: &Robot,
+    space: &ParameterSpace,
+    spec: &OptimizerSpec,
+    seed: u64,
+) -> Vec<(f64, f64)> {
+    let mut gait: Vec<(f64, f64)> = robot.modules.iter().map(|m| (m.energy, m.phase)).collect();
+    if spec.start == OptimizerStart::Random {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x0971_7A2E);
+        for gene in space.genes() {
+            let value = match gene.kind {
+                GeneKind::Energy => rng.random_range(0.05..=std::f64::consts::FRAC_PI_4),
+                GeneKind::Phase => rng.random_range(0.0..std::f64::consts::TAU),
+            };
+            for &m in &gene.modules {
+                if let Some(slot) = gait.get_mut(m) {
+                    match gene.kind {
+                        GeneKind::Energy => slot.0 = value,
+                        GeneKind::Phase => slot.1 = value,
+                    }
+                }
+            }
+        }
+    }
+    gait
+}
+
+/// The optimising master a scenario asks for.
+pub fn optimizing_master(scenario: &Scenario) -> Result<MasterLogic, OptimizerSetupError> {
+    let spec = scenario
+        .file
+        .optimizer
+        .ok_or(OptimizerSetupError::NoOptimizer)?;
+    let robot = &scenario.robot;
+    let space = ParameterSpace::new(genes_from_robot(robot, spec.symmetric))?;
+    let gait = start_gait(robot, &space, &spec, scenario.file.seed);
+    let optimizer = OnlinePowell::new(space, gait, paper_config())?;
+    let master = OptimizingMaster::new(optimizer, FitnessConfig::default())?;
+    Ok(MasterLogic::Optimizing(Box::new(master)))
+}
+
+/// The result of an optimisation, in the columns of the paper's Table II.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizationSummary {
+    /// Fitness of the start gait, m/s.
+    pub initial_speed: f64,
+    /// Fitness of the best gait at the end (the mean of its latest evaluations), m/s.
+    pub speed_after_powell: f64,
+    /// Simulated minutes until Powell stopped (or the run ended).
+    pub minutes: f64,
+    /// Fitness evaluations.
+    pub fitness_evaluations: usize,
+    /// Powell iterations completed.
+    pub powell_iterations: usize,
+    /// Whether Powell's method converged before the run ended.
+    pub converged: bool,
+    /// Number of free parameters.
+    pub parameters: usize,
+}
+
+impl OptimizationSummary {
+    /// The summary of the master's state after a run.
+    pub fn of(master: &OptimizingMaster) -> Option<OptimizationSummary> {
+        let records = master.records();
+        let first = records.first()?;
+        let last = records.last()?;
+        let optimizer = master.optimizer();
+        let speed_after = optimizer.best().map_or(last.best, |(_, speed)| speed);
+        Some(OptimizationSummary {
+            initial_speed: first.fitness,
+            speed_after_powell: speed_after,
+            minutes: last.ended as f64 * protocol::units::TICK / 60.0,
+            fitness_evaluations: records.len(),
+            powell_iterations: optimizer.powell().iteration(),
+            converged: master.finished(),
+            parameters: optimizer.space().len(),
+        })
+    }
+}
+
+/// Appends evaluation records to `evaluations.csv`, one line each, flushed at once.
+pub struct EvaluationLog {
+    file: std::fs::File,
+}
+
+impl EvaluationLog {
+    /// Creates `dir/evaluations.csv` with its header.
+    pub fn create(dir: &Path) -> std::io::Result<EvaluationLog> {
+        let mut file = std::fs::File::create(dir.join("evaluations.csv"))?;
+        writeln!(
+            file,
+            "index,started_s,ended_s,iteration,fitness,settled,best,estimates,vector"
+        )?;
+        Ok(EvaluationLog { file })
+    }
+
+    /// Appends one record.
+    pub fn append(&mut self, r: &EvaluationRecord) -> std::io::Result<()> {
+        let join = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(" ");
+        let tick = protocol::units::TICK;
+        writeln!(
+            self.file,
+            "{},{},{},{},{},{},{},{},{}",
+            r.index,
+            r.started as f64 * tick,
+            r.ended as f64 * tick,
+            r.iteration,
+            r.fitness,
+            r.settled,
+            r.best,
+            join(&r.estimates),
+            join(&r.vector)
+        )?;
+        self.file.flush()
+    }
+}

@@ -1,0 +1,98 @@
+//! `yamor optimize`: online optimisation in one process, checked against its own telemetry.
+
+use std::path::Path;
+use std::process::Command;
+
+fn repo() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Root (x, y) at every tick, from telemetry.csv.
+fn root_track(dir: &Path) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(dir.join("telemetry.csv")).expect("telemetry");
+    text.lines()
+        .skip(1)
+        .map(|line| {
+            let mut cols = line
+                .split(',')
+                .skip(1)
+                .map(|c| c.parse::<f64>().expect("number"));
+            (cols.next().expect("x"), cols.next().expect("y"))
+        })
+        .collect()
+}
+
+#[test]
+fn every_evaluation_is_recorded_and_its_fitness_is_the_speed_of_its_last_three_periods() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("opt");
+    let scenario = repo().join("scenarios/optimize-snake.toml");
+    let done = Command::new(env!("CARGO_BIN_EXE_yamor"))
+        .args([
+            "optimize",
+            scenario.to_str().expect("utf-8"),
+            "--duration",
+            "90",
+            "--out",
+            out.to_str().expect("utf-8"),
+        ])
+        .env("YAMOR_LOG", "warn")
+        .output()
+        .expect("yamor runs");
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let track = root_track(&out);
+    let evaluations = std::fs::read_to_string(out.join("evaluations.csv")).expect("evaluations");
+    let rows: Vec<Vec<&str>> = evaluations
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert!(rows.len() >= 8, "{} evaluations in 90 s", rows.len());
+    let summary = std::fs::read_to_string(out.join("optimization.toml")).expect("summary");
+    assert!(
+        summary.contains(&format!("fitness_evaluations = {}", rows.len())),
+        "{summary}"
+    );
+    let mut best = f64::MIN;
+    let mut previous_end = 0.0;
+    for row in &rows {
+        let (started, ended): (f64, f64) = (row[1].parse().expect("s"), row[2].parse().expect("s"));
+        let fitness: f64 = row[4].parse().expect("fitness");
+        assert_eq!(started, previous_end, "evaluations follow each other");
+        assert!(ended - started >= 6.0 - 1e-9, "at least three 2 s periods");
+        previous_end = ended;
+        // The mean of the last three period speeds, from the telemetry: the root's ground-plane
+        // distance between the ends of each period over 2 s.
+        let end = (ended * 100.0).round() as usize;
+        let speed = |a: usize, b: usize| {
+            let (p, q) = (track[a], track[b]);
+            (q.0 - p.0).hypot(q.1 - p.1) / 2.0
+        };
+        let mean =
+            (speed(end - 600, end - 400) + speed(end - 400, end - 200) + speed(end - 200, end))
+                / 3.0;
+        assert!(
+            (fitness - mean).abs() < 1e-9,
+            "fitness {fitness} vs telemetry {mean}"
+        );
+        best = best.max(fitness);
+        let recorded_best: f64 = row[6].parse().expect("best");
+        assert_eq!(recorded_best, best);
+    }
+}
+
+#[test]
+fn optimize_refuses_a_scenario_without_an_optimizer_section() {
+    let out = Command::new(env!("CARGO_BIN_EXE_yamor"))
+        .args(["optimize", "scenarios/quickstart.toml", "--duration", "1"])
+        .current_dir(repo())
+        .env("YAMOR_LOG", "warn")
+        .output()
+        .expect("yamor runs");
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("[optimizer]"));
+}
