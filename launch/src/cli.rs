@@ -29,20 +29,13 @@ pub enum Command {
     Bench(BenchArgs),
 }
 
-/// `yamor sim`.
+/// `yamor sim` and `yamor optimize`.
 #[derive(Debug, Args)]
 pub struct SimArgs {
     /// A scenario file, or a robot file (run for 20 s with seed 0 unless told otherwise).
     pub file: PathBuf,
-    /// Simulated duration, s (overrides the scenario's).
-    #[arg(long)]
-    pub duration: Option<f64>,
-    /// Seed of the oscillators' random initial states (overrides the scenario's).
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Run directory to write; default runs/<robot>-seed<N>-<unix time>.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub common: ScenarioArgs,
 }
 
 /// `yamor run`.
@@ -50,15 +43,22 @@ pub struct SimArgs {
 pub struct RunArgs {
     /// The scenario file (or a robot file).
     pub file: PathBuf,
+    #[command(flatten)]
+    pub common: ScenarioArgs,
+    /// Pace ticks to the wall clock (10 ms) instead of lockstep.
+    #[arg(long)]
+    pub realtime: bool,
+}
+
+/// What every run command may override in a scenario, and where it writes.
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
     /// Simulated duration, s (overrides the scenario's).
     #[arg(long)]
     pub duration: Option<f64>,
     /// Seed of the oscillators' random initial states (overrides the scenario's).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Pace ticks to the wall clock (10 ms) instead of lockstep.
-    #[arg(long)]
-    pub realtime: bool,
     /// Run directory to write; default runs/<robot>-seed<N>-<unix time>.
     #[arg(long)]
     pub out: Option<PathBuf>,

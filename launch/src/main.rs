@@ -4,7 +4,7 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use launch::bench;
-use launch::cli::{BenchArgs, CheckArgs, Cli, Command, RunArgs, SimArgs};
+use launch::cli::{BenchArgs, CheckArgs, Cli, Command, RunArgs, ScenarioArgs, SimArgs};
 use launch::input::{self, Overrides};
 use launch::run::run_processes;
 use launch::sim::{run_sim, run_with_master};
@@ -78,14 +78,18 @@ fn report(summary: &Summary, out: &Path) {
     }
 }
 
-fn sim(args: SimArgs) -> Result<()> {
+fn load(file: &Path, common: &ScenarioArgs, realtime: bool) -> Result<Scenario> {
     let overrides = Overrides {
-        duration: args.duration,
-        seed: args.seed,
-        realtime: false,
+        duration: common.duration,
+        seed: common.seed,
+        realtime,
     };
-    let scenario = input::load(&args.file, overrides)?;
-    let out = default_out(&scenario, args.out);
+    Ok(input::load(file, overrides)?)
+}
+
+fn sim(args: SimArgs) -> Result<()> {
+    let scenario = load(&args.file, &args.common, false)?;
+    let out = default_out(&scenario, args.common.out);
     tracing::info!(robot = %scenario.robot.name, modules = scenario.robot.len(), out = %out.display(), "sim");
     let scenario_file = input::is_scenario(&args.file).then_some(args.file.as_path());
     let summary = run_sim(&scenario, scenario_file, &out, &progress_bar("sim"))
@@ -95,15 +99,10 @@ fn sim(args: SimArgs) -> Result<()> {
 }
 
 fn optimize(args: SimArgs) -> Result<()> {
-    let overrides = Overrides {
-        duration: args.duration,
-        seed: args.seed,
-        realtime: false,
-    };
-    let scenario = input::load(&args.file, overrides)?;
+    let scenario = load(&args.file, &args.common, false)?;
     let master = launch::optimize::optimizing_master(&scenario)
         .with_context(|| format!("yamor optimize {}", args.file.display()))?;
-    let out = default_out(&scenario, args.out);
+    let out = default_out(&scenario, args.common.out);
     let (summary, _) = run_with_master(
         &scenario,
         Some(&args.file),
@@ -120,13 +119,8 @@ fn optimize(args: SimArgs) -> Result<()> {
 }
 
 fn run(args: RunArgs) -> Result<()> {
-    let overrides = Overrides {
-        duration: args.duration,
-        seed: args.seed,
-        realtime: args.realtime,
-    };
-    let scenario = input::load(&args.file, overrides)?;
-    let out = default_out(&scenario, args.out);
+    let scenario = load(&args.file, &args.common, args.realtime)?;
+    let out = default_out(&scenario, args.common.out);
     tracing::info!(
         robot = %scenario.robot.name,
         processes = scenario.robot.len() + 2,

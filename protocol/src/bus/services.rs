@@ -166,6 +166,35 @@ impl Bus {
         self.pub_sub::<Answer>(ANSWER, self.modules + 4, 2, 4 * (self.modules + 4))
     }
 
+    /// The four services of the tick barrier: ticks, their event, answers, their event.
+    #[allow(clippy::type_complexity)]
+    fn barrier_services(
+        &self,
+    ) -> Result<
+        (
+            iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+                ipc::Service,
+                TickMessage,
+                (),
+            >,
+            iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+            iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+                ipc::Service,
+                Answer,
+                (),
+            >,
+            iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+        ),
+        BusError,
+    > {
+        Ok((
+            self.tick_service()?,
+            self.event(TICK, 2, self.modules + 4)?,
+            self.answer_service()?,
+            self.event(ANSWER, self.modules + 4, 2)?,
+        ))
+    }
+
     /// The physics server's ports: tick publisher and notifier, answer subscriber and listener.
     pub fn server_ports(
         &self,
@@ -178,10 +207,7 @@ impl Bus {
         ),
         BusError,
     > {
-        let ticks = self.tick_service()?;
-        let answers = self.answer_service()?;
-        let tick_event = self.event(TICK, 2, self.modules + 4)?;
-        let answer_event = self.event(ANSWER, self.modules + 4, 2)?;
+        let (ticks, tick_event, answers, answer_event) = self.barrier_services()?;
         Ok((
             ticks.publisher_builder().create().map_err(port(TICK))?,
             tick_event.notifier_builder().create().map_err(port(TICK))?,
@@ -208,10 +234,7 @@ impl Bus {
         ),
         BusError,
     > {
-        let ticks = self.tick_service()?;
-        let answers = self.answer_service()?;
-        let tick_event = self.event(TICK, 2, self.modules + 4)?;
-        let answer_event = self.event(ANSWER, self.modules + 4, 2)?;
+        let (ticks, tick_event, answers, answer_event) = self.barrier_services()?;
         Ok((
             ticks.subscriber_builder().create().map_err(port(TICK))?,
             tick_event.listener_builder().create().map_err(port(TICK))?,
