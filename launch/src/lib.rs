@@ -10,7 +10,6 @@
 pub mod bench;
 pub mod cli;
 pub mod input;
-pub mod optimize;
 pub mod run;
 pub mod run_dir;
 pub mod sim;

@@ -100,7 +100,7 @@ fn sim(args: SimArgs) -> Result<()> {
 
 fn optimize(args: SimArgs) -> Result<()> {
     let scenario = load(&args.file, &args.common, false)?;
-    let master = launch::optimize::optimizing_master(&scenario)
+    let master = master_node::setup::optimizing_master(&scenario)
         .with_context(|| format!("yamor optimize {}", args.file.display()))?;
     let out = default_out(&scenario, args.common.out);
     let (summary, _) = run_with_master(

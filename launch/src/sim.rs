@@ -1,9 +1,9 @@
 //! `yamor sim`: run a robot in one process and write its run directory.
 
-use crate::optimize::{EvaluationLog, OptimizationSummary};
 use crate::run_dir::{RunDir, RunDirError, RunInfo};
 use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
+use master_node::setup::{EvaluationLog, OptimizationSummary};
 use master_node::{Master, MasterLogic};
 use physics_server::BuildError;
 use physics_server::summary::{Summary, Track};

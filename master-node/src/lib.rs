@@ -14,6 +14,7 @@ pub mod node;
 mod online_master;
 pub mod optimize;
 mod schedule;
+pub mod setup;
 
 pub use logic::MasterLogic;
 pub use online_master::{EvaluationRecord, OptimizingMaster, OptimizingMasterError};

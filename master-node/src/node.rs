@@ -1,12 +1,17 @@
 //! The master-node process: takes part in the lockstep barrier and broadcasts the CPG
 //! parameters.
 //!
+//! It runs the scenario's master ([`crate::setup::master_for`]): scripted changes, or the online
+//! optimisation, which sees the root's position in every tick message and records each
+//! evaluation in the run directory's `evaluations.csv` as it ends.
+//!
 //! The master always publishes the whole parameter vector (every module's E and phi), on a
 //! service that keeps the last vector for late joiners: a module that starts late, or restarts,
 //! gets the current parameters at once. It publishes the vector at start and whenever a scripted
 //! change is due, then acknowledges the tick to the physics server.
 
-use crate::schedule::{Master, ParameterChange};
+use crate::setup::{EvaluationLog, OptimizationSummary, OptimizerSetupError, master_for};
+use crate::{MasterLogic, OptimizingMasterError};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, SENDER_MASTER, TickError,
     encode_parameters,
@@ -39,6 +44,12 @@ pub enum MasterError {
     Bus(#[from] BusError),
     #[error(transparent)]
     Tick(#[from] TickError),
+    #[error("cannot set up the optimiser: {0}")]
+    Setup(#[from] OptimizerSetupError),
+    #[error("the optimiser failed: {0}")]
+    Optimizer(#[from] OptimizingMasterError),
+    #[error("cannot write {path}: {message}")]
+    Record { path: PathBuf, message: String },
 }
 
 /// What the master process did.
@@ -81,13 +92,16 @@ fn publish(
 pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, MasterError> {
     let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
     let robot = &scenario.robot;
-    let mut master = Master::new(
-        scenario
-            .parameter_changes()
-            .into_iter()
-            .map(|(tick, message)| ParameterChange { tick, message })
-            .collect(),
-    );
+    let mut master = master_for(&scenario)?;
+    let mut evaluations = match master {
+        MasterLogic::Optimizing(_) => Some(EvaluationLog::create(&options.run_dir).map_err(
+            |e| MasterError::Record {
+                path: options.run_dir.join("evaluations.csv"),
+                message: e.to_string(),
+            },
+        )?),
+        MasterLogic::Scripted(_) => None,
+    };
     let mut vector: Vec<ParameterMessage> = robot
         .modules
         .iter()
@@ -109,7 +123,21 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
         sent.clear();
-        master.on_tick(k, &mut sent);
+        let root = tick.root.position;
+        if let Some(record) = master.on_tick(k, [root[0], root[1]], &mut sent)? {
+            if let Some(log) = evaluations.as_mut() {
+                log.append(&record).map_err(|e| MasterError::Record {
+                    path: options.run_dir.join("evaluations.csv"),
+                    message: e.to_string(),
+                })?;
+            }
+            tracing::info!(
+                evaluation = record.index,
+                fitness = record.fitness,
+                best = record.best,
+                "evaluated"
+            );
+        }
         if !sent.is_empty() {
             for p in &sent {
                 if let Some(slot) = vector.get_mut(p.module_index()) {
@@ -124,5 +152,16 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
         report.ticks += 1;
     }
     report.rejected = barrier.rejected();
+    if let Some(result) = master.optimizer().and_then(OptimizationSummary::of) {
+        let path = options.run_dir.join("optimization.toml");
+        let text = toml::to_string_pretty(&result).map_err(|e| MasterError::Record {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        std::fs::write(&path, text).map_err(|e| MasterError::Record {
+            path,
+            message: e.to_string(),
+        })?;
+    }
     Ok(report)
 }

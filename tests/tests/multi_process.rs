@@ -232,3 +232,39 @@ fn in_real_time_the_tick_holds_10_ms_and_the_summary_reports_its_jitter() {
 fn physics_summary(dir: &std::path::Path) -> physics_server::summary::Summary {
     physics_server::summary::Summary::read(dir).expect("summary.toml")
 }
+
+#[test]
+fn in_process_and_multi_process_optimisation_make_the_same_evaluations() {
+    let mut sandbox = Sandbox::new();
+    let scenario = sandbox.scenario(
+        "opt",
+        "snake",
+        "duration = 40.0\nseed = 2\n[optimizer]\nstart = \"random\"\n",
+    );
+    let s = scenario.to_str().expect("utf-8");
+    let (one, many) = (sandbox.path("optimize"), sandbox.path("run"));
+    let a = sandbox.yamor(
+        &["optimize", s, "--out", one.to_str().expect("utf-8")],
+        LONG,
+    );
+    assert!(a.status.success(), "{}", text(&a));
+    let b = sandbox.yamor(&["run", s, "--out", many.to_str().expect("utf-8")], LONG);
+    assert!(b.status.success(), "{}", text(&b));
+    let read = |dir: &std::path::Path, name: &str| {
+        std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
+    let evaluations = read(&one, "evaluations.csv");
+    assert!(evaluations.lines().count() >= 5, "{evaluations}");
+    assert!(
+        evaluations == read(&many, "evaluations.csv"),
+        "the evaluations differ"
+    );
+    assert!(
+        read(&one, "telemetry.csv") == read(&many, "telemetry.csv"),
+        "the runs differ"
+    );
+    assert_eq!(
+        read(&one, "optimization.toml"),
+        read(&many, "optimization.toml")
+    );
+}

@@ -1,11 +1,13 @@
-//! `yamor optimize`: online optimisation in one process. The master runs Powell's method on the
-//! walking robot for the scenario's duration; every evaluation is recorded as it ends.
+//! The master a scenario asks for, and the records of an optimisation: shared by the in-process
+//! runner (`yamor optimize`) and the master process (`yamor run`), so both do the same.
 
-use master_node::optimize::{
+use crate::optimize::{
     FitnessConfig, GeneKind, OnlinePowell, OnlinePowellError, ParameterSpace, SpaceError,
     genes_from_robot, paper_config,
 };
-use master_node::{EvaluationRecord, MasterLogic, OptimizingMaster, OptimizingMasterError};
+use crate::{
+    EvaluationRecord, Master, MasterLogic, OptimizingMaster, OptimizingMasterError, ParameterChange,
+};
 use protocol::Robot;
 use protocol::scenario::{OptimizerSpec, OptimizerStart, Scenario};
 use rand::{RngExt, SeedableRng};
@@ -53,6 +55,19 @@ fn start_gait(
         }
     }
     gait
+}
+
+/// The master a scenario asks for: optimising with an `[optimizer]` section, else scripted.
+pub fn master_for(scenario: &Scenario) -> Result<MasterLogic, OptimizerSetupError> {
+    if scenario.file.optimizer.is_some() {
+        return optimizing_master(scenario);
+    }
+    let changes = scenario
+        .parameter_changes()
+        .into_iter()
+        .map(|(tick, message)| ParameterChange { tick, message })
+        .collect();
+    Ok(MasterLogic::Scripted(Master::new(changes)))
 }
 
 /// The optimising master a scenario asks for.
