@@ -8,7 +8,6 @@
 //! DIR/summary.toml    mean speeds and timing, written at the end
 //! ```
 
-use physics_server::summary::Summary;
 use protocol::Robot;
 use protocol::scenario::Scenario;
 use serde::{Deserialize, Serialize};
@@ -107,11 +106,6 @@ impl RunDir {
             "scenario.toml",
             &scenario.resolved_file(Path::new("robot.toml")),
         )
-    }
-
-    /// Writes `summary.toml`.
-    pub fn write_summary(&self, summary: &Summary) -> Result<(), RunDirError> {
-        self.write_toml("summary.toml", summary)
     }
 
     /// Opens `telemetry.csv` for writing.

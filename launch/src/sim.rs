@@ -3,43 +3,33 @@
 use crate::run_dir::{RunDir, RunDirError, RunInfo};
 use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
-use master_node::setup::{EvaluationLog, OptimizationSummary};
-use master_node::{Master, MasterLogic};
+use master_node::MasterLogic;
+use master_node::setup::{OptimizerSetupError, RecordError, Records, master_for};
 use physics_server::BuildError;
 use physics_server::summary::{Summary, Track};
 use physics_server::telemetry::TelemetryWriter;
 use protocol::scenario::Scenario;
-use protocol::units::TICK;
 use std::path::Path;
 use std::time::Instant;
-
-/// Longest simulated duration one `yamor sim` accepts, s (a day).
-pub const MAX_DURATION: f64 = 86_400.0;
 
 /// `yamor sim` failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    #[error("--duration: {0} s is not a duration in (0, {MAX_DURATION}]")]
-    Duration(f64),
     #[error("cannot build the robot's world: {0}")]
     Build(#[from] BuildError),
     #[error(transparent)]
     RunDir(#[from] RunDirError),
     #[error("the master failed: {0}")]
     Master(String),
+    #[error(transparent)]
+    Setup(#[from] OptimizerSetupError),
+    #[error(transparent)]
+    Records(#[from] RecordError),
     #[error("cannot write telemetry to {path}: {source}")]
     Telemetry {
         path: std::path::PathBuf,
         source: std::io::Error,
     },
-}
-
-/// Number of ticks in `duration` seconds.
-pub fn ticks_for(duration: f64) -> Result<u64, SimError> {
-    if !(duration.is_finite() && duration > 0.0 && duration <= MAX_DURATION) {
-        return Err(SimError::Duration(duration));
-    }
-    Ok((duration / TICK).round().max(1.0) as u64)
 }
 
 /// Runs `scenario` in one process, writing the run directory `out`. Returns the summary.
@@ -49,19 +39,12 @@ pub fn run_sim(
     out: &Path,
     progress: &ProgressBar,
 ) -> Result<Summary, SimError> {
-    let master = Master::new(SimConfig::from_scenario(scenario).changes);
-    let (summary, _) = run_with_master(
-        scenario,
-        scenario_file,
-        out,
-        progress,
-        MasterLogic::Scripted(master),
-    )?;
+    let master = master_for(scenario)?;
+    let (summary, _) = run_with_master(scenario, scenario_file, out, progress, master)?;
     Ok(summary)
 }
 
-/// [`run_sim`] with a given master; with an optimising master every evaluation is appended to
-/// `evaluations.csv` as it ends and `optimization.toml` is written at the end. Returns the
+/// [`run_sim`] with a given master, whose [`Records`] go into the run directory. Returns the
 /// summary and the master as it ended.
 pub fn run_with_master(
     scenario: &Scenario,
@@ -70,7 +53,7 @@ pub fn run_with_master(
     progress: &ProgressBar,
     master: MasterLogic,
 ) -> Result<(Summary, MasterLogic), SimError> {
-    let ticks = ticks_for(scenario.file.duration)?;
+    let ticks = scenario.ticks();
     let config = SimConfig::from_scenario(scenario);
     let robot = scenario.robot.clone();
     let dir = RunDir::create(out)?;
@@ -92,15 +75,7 @@ pub fn run_with_master(
         source,
     };
     let mut writer = TelemetryWriter::new(dir.telemetry_file()?, &robot).map_err(io_error)?;
-    let mut evaluations = match master {
-        MasterLogic::Optimizing(_) => Some(EvaluationLog::create(dir.path()).map_err(
-            |source| SimError::Telemetry {
-                path: dir.path().join("evaluations.csv"),
-                source,
-            },
-        )?),
-        MasterLogic::Scripted(_) => None,
-    };
+    let mut records = Records::create(&master, dir.path())?;
     let mut sim = Simulation::with_master(robot, &config, master)?;
     let started = Instant::now();
     let start = sim.world().root_pose().position;
@@ -112,17 +87,8 @@ pub fn run_with_master(
         if k == ticks / 2 {
             half = row.root.position;
         }
-        if let (Some(log), Some(record)) = (evaluations.as_mut(), sim.evaluation()) {
-            log.append(record).map_err(|source| SimError::Telemetry {
-                path: out.join("evaluations.csv"),
-                source,
-            })?;
-            tracing::info!(
-                evaluation = record.index,
-                fitness = record.fitness,
-                best = record.best,
-                "evaluated"
-            );
+        if let Some(record) = sim.evaluation() {
+            records.evaluated(record)?;
         }
         if k % 50 == 0 {
             progress.set_position(k);
@@ -139,14 +105,15 @@ pub fn run_with_master(
         Track { start, half, end },
         wall,
     );
-    dir.write_summary(&summary)?;
+    summary.write(dir.path()).map_err(|message| {
+        SimError::Records(RecordError {
+            path: dir.path().join("summary.toml"),
+            message,
+        })
+    })?;
     if let Some(e) = sim.master_error() {
         return Err(SimError::Master(e.to_string()));
     }
-    if let Some(result) = sim.master().optimizer().and_then(OptimizationSummary::of) {
-        let path = dir.path().join("optimization.toml");
-        let text = toml::to_string_pretty(&result).map_err(|e| SimError::Master(e.to_string()))?;
-        std::fs::write(&path, text).map_err(|source| SimError::Telemetry { path, source })?;
-    }
+    records.finish(sim.master())?;
     Ok((summary, sim.into_master()))
 }

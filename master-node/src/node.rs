@@ -10,8 +10,8 @@
 //! gets the current parameters at once. It publishes the vector at start and whenever a scripted
 //! change is due, then acknowledges the tick to the physics server.
 
-use crate::setup::{EvaluationLog, OptimizationSummary, OptimizerSetupError, master_for};
-use crate::{MasterLogic, OptimizingMasterError};
+use crate::OptimizingMasterError;
+use crate::setup::{OptimizerSetupError, RecordError, Records, master_for};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, SENDER_MASTER, TickError,
     encode_parameters,
@@ -48,8 +48,8 @@ pub enum MasterError {
     Setup(#[from] OptimizerSetupError),
     #[error("the optimiser failed: {0}")]
     Optimizer(#[from] OptimizingMasterError),
-    #[error("cannot write {path}: {message}")]
-    Record { path: PathBuf, message: String },
+    #[error(transparent)]
+    Record(#[from] RecordError),
 }
 
 /// What the master process did.
@@ -93,15 +93,7 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
     let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
     let robot = &scenario.robot;
     let mut master = master_for(&scenario)?;
-    let mut evaluations = match master {
-        MasterLogic::Optimizing(_) => Some(EvaluationLog::create(&options.run_dir).map_err(
-            |e| MasterError::Record {
-                path: options.run_dir.join("evaluations.csv"),
-                message: e.to_string(),
-            },
-        )?),
-        MasterLogic::Scripted(_) => None,
-    };
+    let mut records = Records::create(&master, &options.run_dir)?;
     let mut vector: Vec<ParameterMessage> = robot
         .modules
         .iter()
@@ -125,18 +117,7 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
         sent.clear();
         let root = tick.root.position;
         if let Some(record) = master.on_tick(k, [root[0], root[1]], &mut sent)? {
-            if let Some(log) = evaluations.as_mut() {
-                log.append(&record).map_err(|e| MasterError::Record {
-                    path: options.run_dir.join("evaluations.csv"),
-                    message: e.to_string(),
-                })?;
-            }
-            tracing::info!(
-                evaluation = record.index,
-                fitness = record.fitness,
-                best = record.best,
-                "evaluated"
-            );
+            records.evaluated(&record)?;
         }
         if !sent.is_empty() {
             for p in &sent {
@@ -152,16 +133,6 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
         report.ticks += 1;
     }
     report.rejected = barrier.rejected();
-    if let Some(result) = master.optimizer().and_then(OptimizationSummary::of) {
-        let path = options.run_dir.join("optimization.toml");
-        let text = toml::to_string_pretty(&result).map_err(|e| MasterError::Record {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
-        std::fs::write(&path, text).map_err(|e| MasterError::Record {
-            path,
-            message: e.to_string(),
-        })?;
-    }
+    records.finish(&master)?;
     Ok(report)
 }

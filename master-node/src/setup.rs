@@ -124,28 +124,65 @@ impl OptimizationSummary {
     }
 }
 
-/// Appends evaluation records to `evaluations.csv`, one line each, flushed at once.
-pub struct EvaluationLog {
-    file: std::fs::File,
+/// The records of a run's master in its run directory: with an optimising master every
+/// evaluation is appended to `evaluations.csv` as it ends (and flushed), and `optimization.toml`
+/// is written at the end. A scripted master records nothing. Both runners use this.
+pub struct Records {
+    evaluations: Option<std::fs::File>,
+    dir: std::path::PathBuf,
 }
 
-impl EvaluationLog {
-    /// Creates `dir/evaluations.csv` with its header.
-    pub fn create(dir: &Path) -> std::io::Result<EvaluationLog> {
-        let mut file = std::fs::File::create(dir.join("evaluations.csv"))?;
-        writeln!(
-            file,
-            "index,started_s,ended_s,iteration,fitness,settled,best,estimates,vector"
-        )?;
-        Ok(EvaluationLog { file })
+/// Writing a master's records failed.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {message}")]
+pub struct RecordError {
+    /// The file.
+    pub path: std::path::PathBuf,
+    /// What went wrong.
+    pub message: String,
+}
+
+impl Records {
+    /// Starts the records of `master` in `dir`.
+    pub fn create(master: &MasterLogic, dir: &Path) -> Result<Records, RecordError> {
+        let path = dir.join("evaluations.csv");
+        let error = |e: std::io::Error| RecordError {
+            path: path.clone(),
+            message: e.to_string(),
+        };
+        let evaluations = match master {
+            MasterLogic::Optimizing(_) => {
+                let mut file = std::fs::File::create(&path).map_err(error)?;
+                writeln!(
+                    file,
+                    "index,started_s,ended_s,iteration,fitness,settled,best,estimates,vector"
+                )
+                .map_err(error)?;
+                Some(file)
+            }
+            MasterLogic::Scripted(_) => None,
+        };
+        Ok(Records {
+            evaluations,
+            dir: dir.to_path_buf(),
+        })
     }
 
-    /// Appends one record.
-    pub fn append(&mut self, r: &EvaluationRecord) -> std::io::Result<()> {
+    /// Appends one evaluation.
+    pub fn evaluated(&mut self, r: &EvaluationRecord) -> Result<(), RecordError> {
+        tracing::info!(
+            evaluation = r.index,
+            fitness = r.fitness,
+            best = r.best,
+            "evaluated"
+        );
+        let Some(file) = self.evaluations.as_mut() else {
+            return Ok(());
+        };
         let join = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(" ");
         let tick = protocol::units::TICK;
         writeln!(
-            self.file,
+            file,
             "{},{},{},{},{},{},{},{},{}",
             r.index,
             r.started as f64 * tick,
@@ -156,7 +193,25 @@ impl EvaluationLog {
             r.best,
             join(&r.estimates),
             join(&r.vector)
-        )?;
-        self.file.flush()
+        )
+        .and_then(|()| file.flush())
+        .map_err(|e| RecordError {
+            path: self.dir.join("evaluations.csv"),
+            message: e.to_string(),
+        })
+    }
+
+    /// Writes `optimization.toml` for an optimising master that evaluated anything.
+    pub fn finish(&self, master: &MasterLogic) -> Result<(), RecordError> {
+        let Some(result) = master.optimizer().and_then(OptimizationSummary::of) else {
+            return Ok(());
+        };
+        let path = self.dir.join("optimization.toml");
+        let error = |message: String| RecordError {
+            path: path.clone(),
+            message,
+        };
+        let text = toml::to_string_pretty(&result).map_err(|e| error(e.to_string()))?;
+        std::fs::write(&path, text).map_err(|e| error(e.to_string()))
     }
 }

@@ -4,7 +4,6 @@
 //! [`super::Bus::open`] sets `cfg.global.prefix` and `cfg.global.set_root_path(..)` from them;
 //! the supervisor removes both after the run.
 
-use super::BusError;
 use std::io;
 use std::path::{Component, Path, PathBuf};
 
@@ -21,18 +20,6 @@ pub struct BusDomain {
 }
 
 impl BusDomain {
-    /// The domain named by [`super::ENV_PREFIX`] and [`super::ENV_ROOT`], as the supervisor
-    /// sets them.
-    pub fn from_env() -> Result<BusDomain, BusError> {
-        let get = |name: &'static str| {
-            std::env::var(name).map_err(|_| BusError::Domain(format!("{name} is not set")))
-        };
-        Ok(BusDomain {
-            prefix: get(super::ENV_PREFIX)?,
-            root: PathBuf::from(get(super::ENV_ROOT)?),
-        })
-    }
-
     /// The domain of run `run_id`: prefix `yr<hex>_`, root `<tmp>/yamor-bus/<hex>`. Both stay
     /// short (the unix socket path limit is about 100 bytes and iceoryx2 appends its own names).
     pub fn for_run(run_id: u64) -> BusDomain {
