@@ -195,3 +195,35 @@ pub fn bench_processes(
     let _ = std::fs::remove_dir_all(&scratch);
     result
 }
+
+/// Online optimisation, in one process and as processes: wall seconds per simulated minute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimizationBenchReport(pub ProcessBenchReport);
+
+impl std::fmt::Display for OptimizationBenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = &self.0;
+        let per_minute = |speed: f64| 60.0 / speed;
+        writeln!(
+            f,
+            "online optimisation (random start), {} simulated s:",
+            r.ticks as f64 * TICK
+        )?;
+        writeln!(
+            f,
+            "  yamor optimize, wall s per simulated minute {:8.2}",
+            per_minute(r.sim)
+        )?;
+        writeln!(
+            f,
+            "  yamor run ({} processes), wall s per simulated minute {:8.2}",
+            r.modules + 2,
+            per_minute(r.run)
+        )?;
+        write!(
+            f,
+            "  ratio multi-process / in-process wall time        {:8.3}",
+            r.sim / r.run
+        )
+    }
+}

@@ -87,4 +87,8 @@ pub struct BenchArgs {
     /// Also measure `yamor run` (one process per module) against `yamor sim`.
     #[arg(long)]
     pub processes: bool,
+    /// Also measure online optimisation (random start): wall seconds per simulated minute, in
+    /// one process and as processes.
+    #[arg(long)]
+    pub optimize: bool,
 }

@@ -10,7 +10,7 @@ use launch::run::run_processes;
 use launch::sim::{run_sim, run_with_master};
 use launch::supervisor::{PsTable, list_runs, registry};
 use physics_server::summary::Summary;
-use protocol::scenario::Scenario;
+use protocol::scenario::{OptimizerSpec, OptimizerStart, Scenario};
 use protocol::{Robot, Role};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -56,7 +56,7 @@ fn default_out(scenario: &Scenario, out: Option<PathBuf>) -> PathBuf {
 fn progress_bar(what: &str) -> ProgressBar {
     ProgressBar::new(0).with_style(
         ProgressStyle::with_template(&format!(
-            "{{spinner}} {what} {{bar:30}} {{percent}}% ({{eta}} left)"
+            "{{spinner}} {what} {{bar:30}} {{percent}}% ({{eta}} left) {{msg}}"
         ))
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     )
@@ -154,13 +154,16 @@ fn check(args: CheckArgs) -> Result<()> {
         if input::is_scenario(file) {
             match Scenario::load(file) {
                 Ok(s) => println!(
-                    "{}: ok: scenario of robot '{}', {} s, seed {}, {:?}, {} changes",
+                    "{}: ok: scenario of robot '{}', {} s, seed {}, {:?}, {}",
                     file.display(),
                     s.robot.name,
                     s.file.duration,
                     s.file.seed,
                     s.file.clock,
-                    s.file.changes.len()
+                    match s.file.optimizer {
+                        Some(o) => format!("online optimisation from a {:?} start", o.start),
+                        None => format!("{} changes", s.file.changes.len()),
+                    }
                 ),
                 Err(e) => {
                     println!("{e}");
@@ -211,9 +214,19 @@ fn bench_command(args: BenchArgs) -> Result<()> {
     let report = bench::bench(&robot, args.seconds, args.repeat)?;
     println!("{report}");
     if args.processes {
-        let scenario = Scenario::for_robot(robot, args.robot.clone(), args.seconds, 0)?;
+        let scenario = Scenario::for_robot(robot.clone(), args.robot.clone(), args.seconds, 0)?;
         let report = bench::bench_processes(&scenario, &args.robot).map_err(anyhow::Error::msg)?;
         println!("{report}");
+    }
+    if args.optimize {
+        let mut scenario = Scenario::for_robot(robot, args.robot.clone(), args.seconds, 0)?;
+        scenario.file.optimizer = Some(OptimizerSpec {
+            start: OptimizerStart::Random,
+            symmetric: true,
+            stop_when_converged: false,
+        });
+        let report = bench::bench_processes(&scenario, &args.robot).map_err(anyhow::Error::msg)?;
+        println!("{}", bench::OptimizationBenchReport(report));
     }
     Ok(())
 }

@@ -3,9 +3,11 @@
 
 use crate::run_dir::{RunDir, RunDirError, RunInfo};
 use crate::supervisor::{
-    ProcessSpec, Role, RunOutcome, RunPlan, SuperviseError, SupervisorEvent, supervise,
+    ProcessSpec, RestartPolicy, Role, RunOutcome, RunPlan, SuperviseError, SupervisorEvent,
+    supervise,
 };
 use indicatif::ProgressBar;
+use master_node::progress::OptimizationProgress;
 use physics_server::summary::Summary;
 use protocol::scenario::Scenario;
 use std::path::{Path, PathBuf};
@@ -60,6 +62,9 @@ pub fn binary_dir() -> Result<PathBuf, RunError> {
     Ok(dir)
 }
 
+/// How often a crashed master is started again over a run.
+pub const MASTER_RESTARTS: u32 = 3;
+
 /// The processes of a run of `scenario` in `run_dir`: the physics server (the clock), the
 /// master, and one module process per module.
 pub fn plan(scenario: &Scenario, run_id: u64, run_dir: &Path, binaries: &Path) -> RunPlan {
@@ -69,7 +74,12 @@ pub fn plan(scenario: &Scenario, run_id: u64, run_dir: &Path, binaries: &Path) -
             binaries.join("physics-server"),
             Role::Clock,
         ),
-        ProcessSpec::new("master", binaries.join("master-node"), Role::Participant),
+        // A crashed master is started again: it resumes from its checkpoint.
+        ProcessSpec::new("master", binaries.join("master-node"), Role::Participant).restart(
+            RestartPolicy::OnFailure {
+                max_restarts: MASTER_RESTARTS,
+            },
+        ),
     ];
     for i in 0..scenario.robot.len() {
         processes.push(
@@ -118,11 +128,7 @@ pub fn run_processes(
     dir.write_scenario(scenario)?;
     progress.set_length(scenario.ticks());
     let done = Arc::new(AtomicBool::new(false));
-    let watcher = watch_progress(
-        dir.path().join("telemetry.csv"),
-        progress.clone(),
-        done.clone(),
-    );
+    let watcher = watch_progress(dir.path().to_path_buf(), progress.clone(), done.clone());
     let outcome = supervise(&plan, |event| match event {
         SupervisorEvent::Exited(exit) if !exit.success() => {
             tracing::warn!(name = %exit.name, pid = exit.pid, "process ended: {exit:?}");
@@ -145,26 +151,64 @@ pub fn run_processes(
     Ok(RunResult { summary, outcome })
 }
 
-/// Follows the telemetry file's length to move the progress bar.
+/// A file the run appends to, followed from where it was last read.
+struct Follow {
+    path: PathBuf,
+    offset: u64,
+    lines: u64,
+    last_line: String,
+    partial: String,
+}
+
+impl Follow {
+    fn new(path: PathBuf) -> Follow {
+        Follow {
+            path,
+            offset: 0,
+            lines: 0,
+            last_line: String::new(),
+            partial: String::new(),
+        }
+    }
+
+    /// Reads what was appended since the last call.
+    fn read(&mut self) {
+        use std::io::{Read, Seek, SeekFrom};
+        let Ok(mut file) = std::fs::File::open(&self.path) else {
+            return;
+        };
+        let mut buffer = Vec::new();
+        if file.seek(SeekFrom::Start(self.offset)).is_err()
+            || file.read_to_end(&mut buffer).is_err()
+        {
+            return;
+        }
+        self.offset += buffer.len() as u64;
+        self.partial.push_str(&String::from_utf8_lossy(&buffer));
+        while let Some(end) = self.partial.find('\n') {
+            self.last_line = self.partial[..end].to_string();
+            self.partial.drain(..=end);
+            self.lines += 1;
+        }
+    }
+}
+
+/// Follows the telemetry file's length to move the progress bar, and the optimiser's
+/// evaluations (if the run optimises) for its message.
 fn watch_progress(
-    telemetry: PathBuf,
+    run_dir: PathBuf,
     progress: ProgressBar,
     done: Arc<AtomicBool>,
 ) -> std::thread::JoinHandle<()> {
     std::thread::spawn(move || {
-        use std::io::{Read, Seek, SeekFrom};
-        let (mut offset, mut lines) = (0u64, 0u64);
-        let mut buffer = Vec::new();
+        let mut telemetry = Follow::new(run_dir.join("telemetry.csv"));
+        let mut evaluations = Follow::new(run_dir.join("evaluations.csv"));
         while !done.load(Ordering::SeqCst) {
-            if let Ok(mut file) = std::fs::File::open(&telemetry)
-                && file.seek(SeekFrom::Start(offset)).is_ok()
-            {
-                buffer.clear();
-                if let Ok(n) = file.read_to_end(&mut buffer) {
-                    offset += n as u64;
-                    lines += buffer.iter().filter(|b| **b == b'\n').count() as u64;
-                    progress.set_position(lines.saturating_sub(1));
-                }
+            telemetry.read();
+            progress.set_position(telemetry.lines.saturating_sub(1));
+            evaluations.read();
+            if let Some(p) = OptimizationProgress::from_row(&evaluations.last_line) {
+                progress.set_message(p.to_string());
             }
             std::thread::sleep(Duration::from_millis(250));
         }

@@ -4,9 +4,11 @@ use crate::run_dir::{RunDir, RunDirError, RunInfo};
 use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
 use master_node::MasterLogic;
-use master_node::setup::{OptimizerSetupError, RecordError, Records, master_for};
+use master_node::progress::OptimizationProgress;
+use master_node::records::{RecordError, Records};
+use master_node::setup::{OptimizerSetupError, master_for};
 use physics_server::BuildError;
-use physics_server::summary::{Summary, Track};
+use physics_server::summary::{Summary, TrackRecorder};
 use physics_server::telemetry::TelemetryWriter;
 use protocol::scenario::Scenario;
 use std::path::Path;
@@ -75,38 +77,36 @@ pub fn run_with_master(
         source,
     };
     let mut writer = TelemetryWriter::new(dir.telemetry_file()?, &robot).map_err(io_error)?;
-    let mut records = Records::create(&master, dir.path())?;
+    let mut records = Records::create(&master, &robot, dir.path())?;
     let mut sim = Simulation::with_master(robot, &config, master)?;
     let started = Instant::now();
-    let start = sim.world().root_pose().position;
-    let mut half = start;
+    let mut track = TrackRecorder::default();
+    let mut ran = 0;
     progress.set_length(ticks);
     for k in 0..ticks {
         let row = sim.step();
         writer.write(row).map_err(io_error)?;
-        if k == ticks / 2 {
-            half = row.root.position;
-        }
+        track.push(row.root.position);
+        ran += 1;
         if let Some(record) = sim.evaluation() {
-            records.evaluated(record)?;
+            records.evaluated(sim.master(), record)?;
+            progress.set_message(OptimizationProgress::of(record).to_string());
         }
         if k % 50 == 0 {
             progress.set_position(k);
+        }
+        if sim.master().wants_stop() {
+            tracing::info!(tick = k, "the optimisation is over: ending the run");
+            break;
         }
     }
     progress.finish_and_clear();
     writer.finish().map_err(io_error)?;
     let end = sim.world().root_pose().position;
     let wall = started.elapsed().as_secs_f64();
-    let summary = Summary::new(
-        &sim.robot().name,
-        config.seed,
-        ticks,
-        Track { start, half, end },
-        wall,
-    );
+    let summary = Summary::new(&sim.robot().name, config.seed, ran, track.track(end), wall);
     summary.write(dir.path()).map_err(|message| {
-        SimError::Records(RecordError {
+        SimError::Records(RecordError::Write {
             path: dir.path().join("summary.toml"),
             message,
         })

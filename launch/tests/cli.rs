@@ -43,9 +43,23 @@ fn check_accepts_every_library_robot() {
 
 #[test]
 fn check_accepts_every_scenario() {
-    let out = yamor(&["check", "scenarios/quickstart.toml"], &repo());
+    let out = yamor(
+        &[
+            "check",
+            "scenarios/quickstart.toml",
+            "scenarios/gait-change.toml",
+            "scenarios/optimize-snake.toml",
+            "scenarios/optimize-eleven.toml",
+        ],
+        &repo(),
+    );
     assert!(out.status.success(), "{}", text(&out));
-    assert!(text(&out).contains("ok: scenario"), "{}", text(&out));
+    assert_eq!(
+        text(&out).matches("ok: scenario").count(),
+        4,
+        "{}",
+        text(&out)
+    );
 }
 
 #[test]

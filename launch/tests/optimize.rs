@@ -61,7 +61,7 @@ fn every_evaluation_is_recorded_and_its_fitness_is_the_speed_of_its_last_three_p
     let mut previous_end = 0.0;
     for row in &rows {
         let (started, ended): (f64, f64) = (row[1].parse().expect("s"), row[2].parse().expect("s"));
-        let fitness: f64 = row[4].parse().expect("fitness");
+        let fitness: f64 = row[5].parse().expect("fitness");
         assert_eq!(started, previous_end, "evaluations follow each other");
         assert!(ended - started >= 6.0 - 1e-9, "at least three 2 s periods");
         previous_end = ended;
@@ -80,15 +80,87 @@ fn every_evaluation_is_recorded_and_its_fitness_is_the_speed_of_its_last_three_p
             "fitness {fitness} vs telemetry {mean}"
         );
         best = best.max(fitness);
-        let recorded_best: f64 = row[6].parse().expect("best");
+        let recorded_best: f64 = row[7].parse().expect("best");
         assert_eq!(recorded_best, best);
     }
+    // The best gait so far is a robot file that `yamor sim` runs.
+    let best_robot = out.join("best-robot.toml");
+    let robot = protocol::Robot::load(&best_robot).expect("best-robot.toml is a valid robot");
+    assert_eq!(robot.len(), 6);
+    let sim = Command::new(env!("CARGO_BIN_EXE_yamor"))
+        .args([
+            "sim",
+            best_robot.to_str().expect("utf-8"),
+            "--duration",
+            "2",
+        ])
+        .args(["--out", dir.path().join("sim").to_str().expect("utf-8")])
+        .env("YAMOR_LOG", "warn")
+        .output()
+        .expect("yamor runs");
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    // A line per completed Powell iteration (none may have completed in 90 s).
+    let iterations = std::fs::read_to_string(out.join("iterations.csv")).expect("iterations");
+    assert!(iterations.starts_with("iteration,ended_s,evaluations,"));
+}
+
+/// An optimisation whose Powell's method stops ends the run then, in the in-process runner (the
+/// same master and the same rule end a multi-process run).
+#[test]
+fn a_converged_optimisation_ends_the_run_when_the_scenario_asks() {
+    use master_node::optimize::{FitnessConfig, Gene, GeneKind, OnlinePowell, ParameterSpace};
+    use master_node::{MasterLogic, OptimizingMaster};
+    let dir = tempfile::tempdir().expect("temp dir");
+    let robot = protocol::Robot::load(&repo().join("robots/snake.toml")).expect("snake");
+    let scenario = protocol::scenario::Scenario::for_robot(
+        robot.clone(),
+        repo().join("robots/snake.toml"),
+        1200.0,
+        4,
+    )
+    .expect("scenario");
+    // One parameter, one iteration: Powell stops after a line search and its extrapolation.
+    let space = ParameterSpace::new(vec![Gene {
+        kind: GeneKind::Energy,
+        modules: vec![0],
+    }])
+    .expect("space");
+    let mut config = master_node::optimize::paper_config();
+    config.max_iterations = 1;
+    let gait = robot.modules.iter().map(|m| (m.energy, m.phase)).collect();
+    let optimizer = OnlinePowell::new(space, gait, config).expect("optimizer");
+    let master = OptimizingMaster::new(optimizer, FitnessConfig::default())
+        .expect("master")
+        .stop_when_finished(true);
+    let (summary, master) = launch::sim::run_with_master(
+        &scenario,
+        None,
+        &dir.path().join("run"),
+        &indicatif::ProgressBar::hidden(),
+        MasterLogic::Optimizing(Box::new(master)),
+    )
+    .expect("runs");
+    let m = master.optimizer().expect("optimising");
+    assert!(m.finished());
+    let last = m.records().last().expect("evaluated");
+    assert_eq!(
+        summary.ticks,
+        last.ended + 1,
+        "the run ends with the tick Powell stopped"
+    );
+    assert!(summary.ticks < scenario.ticks());
+    let text = std::fs::read_to_string(dir.path().join("run/optimization.toml")).expect("toml");
+    assert!(text.contains("powell_iterations = 1"), "{text}");
 }
 
 #[test]
 fn optimize_refuses_a_scenario_without_an_optimizer_section() {
     let out = Command::new(env!("CARGO_BIN_EXE_yamor"))
-        .args(["optimize", "scenarios/quickstart.toml", "--duration", "1"])
+        .args(["optimize", "scenarios/gait-change.toml", "--duration", "1"])
         .current_dir(repo())
         .env("YAMOR_LOG", "warn")
         .output()

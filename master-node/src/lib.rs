@@ -6,16 +6,23 @@
 //!   direction-set method with re-evaluation, the parameter space of a robot and the fitness
 //!   estimator, all as serialisable ask/tell state machines;
 //! - [`OptimizingMaster`] drives them tick by tick: sets a gait, measures the root's speed, tells
-//!   Powell, sets the next gait (not yet wired into the runners);
+//!   Powell, sets the next gait;
+//! - [`setup`] builds the master a scenario asks for; [`records`] writes what it does into the run
+//!   directory, and [`checkpoint`] saves its state after every evaluation so it can resume;
 //! - [`node`] is the master process on the bus.
 
+pub mod checkpoint;
 mod logic;
 pub mod node;
 mod online_master;
 pub mod optimize;
+pub mod progress;
+pub mod records;
 mod schedule;
 pub mod setup;
 
 pub use logic::MasterLogic;
-pub use online_master::{EvaluationRecord, OptimizingMaster, OptimizingMasterError};
+pub use online_master::{
+    EvaluationRecord, IterationRecord, OptimizingMaster, OptimizingMasterError,
+};
 pub use schedule::{Master, ParameterChange};

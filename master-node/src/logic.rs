@@ -31,6 +31,11 @@ impl MasterLogic {
         }
     }
 
+    /// Whether the run should end after the tick just handled (an optimisation that is over).
+    pub fn wants_stop(&self) -> bool {
+        self.optimizer().is_some_and(OptimizingMaster::wants_stop)
+    }
+
     /// The optimising master, if this is one.
     pub fn optimizer(&self) -> Option<&OptimizingMaster> {
         match self {

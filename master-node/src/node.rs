@@ -5,13 +5,19 @@
 //! optimisation, which sees the root's position in every tick message and records each
 //! evaluation in the run directory's `evaluations.csv` as it ends.
 //!
+//! The optimising master checkpoints its state after every evaluation. Started again on the same
+//! run directory (the supervisor's restart, or `yamor restart`), it resumes from the checkpoint:
+//! it rejoins the barrier at the current tick, sends the gait in force again and measures the
+//! interrupted evaluation afresh; the records go on where they were.
+//!
 //! The master always publishes the whole parameter vector (every module's E and phi), on a
 //! service that keeps the last vector for late joiners: a module that starts late, or restarts,
 //! gets the current parameters at once. It publishes the vector at start and whenever a scripted
 //! change is due, then acknowledges the tick to the physics server.
 
-use crate::OptimizingMasterError;
-use crate::setup::{OptimizerSetupError, RecordError, Records, master_for};
+use crate::records::{RecordError, Records};
+use crate::setup::{OptimizerSetupError, master_in};
+use crate::{MasterLogic, OptimizingMasterError};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, SENDER_MASTER, TickError,
     encode_parameters,
@@ -92,8 +98,16 @@ fn publish(
 pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, MasterError> {
     let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
     let robot = &scenario.robot;
-    let mut master = master_for(&scenario)?;
-    let mut records = Records::create(&master, &options.run_dir)?;
+    let (mut master, resumed) = master_in(&scenario, &options.run_dir)?;
+    let mut records = if resumed {
+        tracing::warn!(
+            evaluations = master.optimizer().map_or(0, |m| m.records().len()),
+            "resuming from the checkpoint"
+        );
+        Records::resume(&master, robot, &options.run_dir)?
+    } else {
+        Records::create(&master, robot, &options.run_dir)?
+    };
     let mut vector: Vec<ParameterMessage> = robot
         .modules
         .iter()
@@ -109,15 +123,29 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
     let mut barrier = Participant::new(&bus, SENDER_MASTER, run_id, options.silence_timeout)?;
     let parameters = bus.parameter_publisher()?;
     let mut report = MasterReport::default();
-    publish(&parameters, run_id, 0, &vector)?;
-    report.vectors += 1;
+    // A resumed master sends the gait in force at its first tick, not the robot file's.
+    if !resumed {
+        publish(&parameters, run_id, 0, &vector)?;
+        report.vectors += 1;
+    }
     let mut sent = Vec::new();
+    let mut first = true;
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
         sent.clear();
+        if std::mem::take(&mut first)
+            && resumed
+            && let MasterLogic::Optimizing(m) = &mut master
+        {
+            m.resume(k, &mut sent)?;
+            tracing::warn!(
+                tick = k,
+                "resumed: the interrupted evaluation starts again here"
+            );
+        }
         let root = tick.root.position;
         if let Some(record) = master.on_tick(k, [root[0], root[1]], &mut sent)? {
-            records.evaluated(&record)?;
+            records.evaluated(&master, &record)?;
         }
         if !sent.is_empty() {
             for p in &sent {
@@ -129,7 +157,7 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
             report.vectors += 1;
             tracing::info!(tick = k, changes = sent.len(), "parameters sent");
         }
-        barrier.acknowledge(k)?;
+        barrier.acknowledge(k, master.wants_stop())?;
         report.ticks += 1;
     }
     report.rejected = barrier.rejected();

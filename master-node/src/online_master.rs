@@ -21,8 +21,10 @@ pub struct EvaluationRecord {
     pub started: Tick,
     /// Tick at which its fitness was accepted.
     pub ended: Tick,
-    /// Powell iteration and line it belongs to.
+    /// Powell iteration it belongs to (0: the start gait's measurement).
     pub iteration: usize,
+    /// Line of that iteration (`None` for the start gait and the extrapolated point).
+    pub line: Option<usize>,
     /// The optimiser's vector.
     pub vector: Vec<f64>,
     /// Speed estimate of each period, m/s.
@@ -31,6 +33,23 @@ pub struct EvaluationRecord {
     pub fitness: f64,
     /// Whether the estimates agreed within the tolerance.
     pub settled: bool,
+    /// Best fitness so far, m/s.
+    pub best: f64,
+}
+
+/// One completed Powell iteration, as the records keep it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IterationRecord {
+    /// The iteration, from 1.
+    pub iteration: usize,
+    /// Tick at which it ended.
+    pub ended: Tick,
+    /// Fitness evaluations so far.
+    pub evaluations: usize,
+    /// Speed of the current point at its start, m/s.
+    pub speed_start: f64,
+    /// Speed of the current point at its end, m/s.
+    pub speed_end: f64,
     /// Best fitness so far, m/s.
     pub best: f64,
 }
@@ -63,8 +82,11 @@ pub struct OptimizingMaster {
     fitness: FitnessConfig,
     running: Option<Running>,
     records: Vec<EvaluationRecord>,
+    iterations: Vec<IterationRecord>,
     best: Option<f64>,
     finished: bool,
+    /// End the run once Powell has stopped.
+    stop_when_finished: bool,
 }
 
 impl OptimizingMaster {
@@ -79,14 +101,63 @@ impl OptimizingMaster {
             fitness,
             running: None,
             records: Vec::new(),
+            iterations: Vec::new(),
             best: None,
             finished: false,
+            stop_when_finished: false,
         })
+    }
+
+    /// Asks to end the run once Powell's method has stopped (see [`Self::wants_stop`]).
+    pub fn stop_when_finished(mut self, stop: bool) -> OptimizingMaster {
+        self.stop_when_finished = stop;
+        self
+    }
+
+    /// Whether the run should end after this tick: Powell has stopped and the master was asked
+    /// to end the run then.
+    pub fn wants_stop(&self) -> bool {
+        self.finished && self.stop_when_finished
     }
 
     /// The evaluations so far.
     pub fn records(&self) -> &[EvaluationRecord] {
         &self.records
+    }
+
+    /// The completed Powell iterations.
+    pub fn iterations(&self) -> &[IterationRecord] {
+        &self.iterations
+    }
+
+    /// The gait in force: the one being evaluated, or the best once Powell has stopped (`None`
+    /// before the first tick).
+    pub fn current(&self) -> Option<Candidate> {
+        match (&self.running, self.optimizer.next()) {
+            (Some(running), _) => Some(running.candidate.clone()),
+            (None, OnlineAsk::Done { best, .. }) if self.finished => Some(best),
+            (None, _) => None,
+        }
+    }
+
+    /// Takes over again after a restart at tick `tick` (a master resumed from its checkpoint):
+    /// the evaluation that was running when the master died starts its measurement again from
+    /// here, as no period of it was recorded, and the gait in force is sent again (the robot kept
+    /// walking with it, but the message announcing it may have been lost with the master).
+    /// Nothing recorded is repeated or lost.
+    pub fn resume(
+        &mut self,
+        tick: Tick,
+        out: &mut Vec<ParameterMessage>,
+    ) -> Result<(), OptimizingMasterError> {
+        if let Some(running) = self.running.as_mut() {
+            running.started = tick;
+            running.estimator = FitnessEstimator::new(self.fitness)?;
+        }
+        if let Some(candidate) = self.current() {
+            send(&candidate, out);
+        }
+        Ok(())
     }
 
     /// Whether Powell's method has stopped (the best gait is then running).
@@ -134,14 +205,29 @@ impl OptimizingMaster {
         estimate: Estimate,
     ) -> Result<EvaluationRecord, OptimizingMasterError> {
         let iteration = self.optimizer.powell().iteration();
+        let line = self.optimizer.powell().line();
         let events = self.optimizer.tell(estimate.fitness)?;
         let best = self
             .best
             .map_or(estimate.fitness, |b| b.max(estimate.fitness));
         self.best = Some(best);
         for event in &events {
-            if let PowellEvent::IterationEnd { iteration, .. } = event {
+            if let PowellEvent::IterationEnd {
+                iteration,
+                value_start,
+                value_end,
+                ..
+            } = event
+            {
                 tracing::info!(iteration, best, "Powell iteration done");
+                self.iterations.push(IterationRecord {
+                    iteration: *iteration,
+                    ended: tick,
+                    evaluations: self.records.len() + 1,
+                    speed_start: *value_start,
+                    speed_end: *value_end,
+                    best,
+                });
             }
         }
         let record = EvaluationRecord {
@@ -149,6 +235,7 @@ impl OptimizingMaster {
             started: running.started,
             ended: tick,
             iteration,
+            line,
             vector: running.candidate.vector,
             estimates: estimate.estimates,
             fitness: estimate.fitness,

@@ -1,18 +1,16 @@
-//! The master a scenario asks for, and the records of an optimisation: shared by the in-process
+//! The master a scenario asks for, and the summary of an optimisation: shared by the in-process
 //! runner (`yamor optimize`) and the master process (`yamor run`), so both do the same.
 
+use crate::checkpoint::{self, CheckpointError};
 use crate::optimize::{
     FitnessConfig, GeneKind, OnlinePowell, OnlinePowellError, ParameterSpace, SpaceError,
     genes_from_robot, paper_config,
 };
-use crate::{
-    EvaluationRecord, Master, MasterLogic, OptimizingMaster, OptimizingMasterError, ParameterChange,
-};
+use crate::{Master, MasterLogic, OptimizingMaster, OptimizingMasterError, ParameterChange};
 use protocol::Robot;
 use protocol::scenario::{OptimizerSpec, OptimizerStart, Scenario};
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::Path;
 
 /// The optimising master could not be set up.
@@ -26,6 +24,8 @@ pub enum OptimizerSetupError {
     Powell(#[from] OnlinePowellError),
     #[error(transparent)]
     Master(#[from] OptimizingMasterError),
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
 }
 
 /// The start gait: the robot file's, or random (E uniform in [0.05, pi/4], phi in [0, 2 pi)) for
@@ -80,8 +80,23 @@ pub fn optimizing_master(scenario: &Scenario) -> Result<MasterLogic, OptimizerSe
     let space = ParameterSpace::new(genes_from_robot(robot, spec.symmetric))?;
     let gait = start_gait(robot, &space, &spec, scenario.file.seed);
     let optimizer = OnlinePowell::new(space, gait, paper_config())?;
-    let master = OptimizingMaster::new(optimizer, FitnessConfig::default())?;
+    let master = OptimizingMaster::new(optimizer, FitnessConfig::default())?
+        .stop_when_finished(spec.stop_when_converged);
     Ok(MasterLogic::Optimizing(Box::new(master)))
+}
+
+/// The master of a run directory's scenario: resumed from the directory's checkpoint if there is
+/// one (a master started again on its run), else new. Returns whether it was resumed.
+pub fn master_in(
+    scenario: &Scenario,
+    dir: &Path,
+) -> Result<(MasterLogic, bool), OptimizerSetupError> {
+    if scenario.file.optimizer.is_some()
+        && let Some(master) = checkpoint::load(dir, &scenario.robot)?
+    {
+        return Ok((MasterLogic::Optimizing(Box::new(master)), true));
+    }
+    Ok((master_for(scenario)?, false))
 }
 
 /// The result of an optimisation, in the columns of the paper's Table II.
@@ -117,101 +132,9 @@ impl OptimizationSummary {
             speed_after_powell: speed_after,
             minutes: last.ended as f64 * protocol::units::TICK / 60.0,
             fitness_evaluations: records.len(),
-            powell_iterations: optimizer.powell().iteration(),
+            powell_iterations: master.iterations().len(),
             converged: master.finished(),
             parameters: optimizer.space().len(),
         })
-    }
-}
-
-/// The records of a run's master in its run directory: with an optimising master every
-/// evaluation is appended to `evaluations.csv` as it ends (and flushed), and `optimization.toml`
-/// is written at the end. A scripted master records nothing. Both runners use this.
-pub struct Records {
-    evaluations: Option<std::fs::File>,
-    dir: std::path::PathBuf,
-}
-
-/// Writing a master's records failed.
-#[derive(Debug, thiserror::Error)]
-#[error("cannot write {path}: {message}")]
-pub struct RecordError {
-    /// The file.
-    pub path: std::path::PathBuf,
-    /// What went wrong.
-    pub message: String,
-}
-
-impl Records {
-    /// Starts the records of `master` in `dir`.
-    pub fn create(master: &MasterLogic, dir: &Path) -> Result<Records, RecordError> {
-        let path = dir.join("evaluations.csv");
-        let error = |e: std::io::Error| RecordError {
-            path: path.clone(),
-            message: e.to_string(),
-        };
-        let evaluations = match master {
-            MasterLogic::Optimizing(_) => {
-                let mut file = std::fs::File::create(&path).map_err(error)?;
-                writeln!(
-                    file,
-                    "index,started_s,ended_s,iteration,fitness,settled,best,estimates,vector"
-                )
-                .map_err(error)?;
-                Some(file)
-            }
-            MasterLogic::Scripted(_) => None,
-        };
-        Ok(Records {
-            evaluations,
-            dir: dir.to_path_buf(),
-        })
-    }
-
-    /// Appends one evaluation.
-    pub fn evaluated(&mut self, r: &EvaluationRecord) -> Result<(), RecordError> {
-        tracing::info!(
-            evaluation = r.index,
-            fitness = r.fitness,
-            best = r.best,
-            "evaluated"
-        );
-        let Some(file) = self.evaluations.as_mut() else {
-            return Ok(());
-        };
-        let join = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(" ");
-        let tick = protocol::units::TICK;
-        writeln!(
-            file,
-            "{},{},{},{},{},{},{},{},{}",
-            r.index,
-            r.started as f64 * tick,
-            r.ended as f64 * tick,
-            r.iteration,
-            r.fitness,
-            r.settled,
-            r.best,
-            join(&r.estimates),
-            join(&r.vector)
-        )
-        .and_then(|()| file.flush())
-        .map_err(|e| RecordError {
-            path: self.dir.join("evaluations.csv"),
-            message: e.to_string(),
-        })
-    }
-
-    /// Writes `optimization.toml` for an optimising master that evaluated anything.
-    pub fn finish(&self, master: &MasterLogic) -> Result<(), RecordError> {
-        let Some(result) = master.optimizer().and_then(OptimizationSummary::of) else {
-            return Ok(());
-        };
-        let path = self.dir.join("optimization.toml");
-        let error = |message: String| RecordError {
-            path: path.clone(),
-            message,
-        };
-        let text = toml::to_string_pretty(&result).map_err(|e| error(e.to_string()))?;
-        std::fs::write(&path, text).map_err(|e| error(e.to_string()))
     }
 }

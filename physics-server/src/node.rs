@@ -9,7 +9,7 @@
 use crate::config::WorldConfig;
 use crate::core::ServerCore;
 use crate::error::BuildError;
-use crate::summary::{Summary, Track};
+use crate::summary::{Summary, TrackRecorder};
 use crate::telemetry::TelemetryWriter;
 use protocol::bus::{
     Answer, AnswerListener, AnswerSubscriber, Bus, BusDomain, BusError, Header, SENDER_MASTER,
@@ -97,6 +97,8 @@ impl Roll {
 struct Counters {
     late: u64,
     rejected: u64,
+    /// The master asked to end the run after the tick (its optimisation is over).
+    stop_asked: bool,
 }
 
 /// Runs the server until the scenario's duration or `stop`. Returns the run's summary.
@@ -135,8 +137,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let deadline = Duration::from_secs_f64(scenario.file.deadline);
     let tick_length = Duration::from_secs_f64(protocol::units::TICK);
     let started = Instant::now();
-    let start = core.world().root_pose().position;
-    let mut half = start;
+    let mut track = TrackRecorder::default();
     let mut lateness = Vec::new();
     let mut answered = vec![false; roll.modules + 1];
     // Participants still waited for, and their consecutive missed deadlines.
@@ -224,10 +225,15 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         writer
             .write(core.row())
             .map_err(record_error(&telemetry_path))?;
+        track.push(core.row().root.position);
         core.finish_tick();
         ran += 1;
-        if k == ticks / 2 {
-            half = core.row().root.position;
+        if counters.stop_asked {
+            tracing::info!(
+                tick = k,
+                "the master's optimisation is over: ending the run"
+            );
+            break;
         }
     }
     let last = TickMessage {
@@ -244,7 +250,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         &robot.name,
         scenario.file.seed,
         ran,
-        Track { start, half, end },
+        track.track(end),
         started.elapsed().as_secs_f64(),
     );
     summary.late_answers = Some(counters.late);
@@ -363,6 +369,7 @@ fn collect(
 ) {
     let Tick { k, run_id, until } = tick;
     let mut late = 0;
+    let mut stop_asked = false;
     loop {
         drain(answers, run_id, counters, |a| {
             let Some(slot) = roll.slot(a.header.sender) else {
@@ -381,6 +388,10 @@ fn collect(
                     answered[slot] = true;
                 }
                 answer_kind::ACK if slot == roll.modules => answered[slot] = true,
+                answer_kind::ACK_STOP if slot == roll.modules => {
+                    answered[slot] = true;
+                    stop_asked = true;
+                }
                 _ => {}
             }
         });
@@ -394,4 +405,5 @@ fn collect(
         let _ = listener.timed_wait(|_| {}, until - now);
     }
     counters.late += late;
+    counters.stop_asked |= stop_asked;
 }

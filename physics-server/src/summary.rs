@@ -60,6 +60,32 @@ pub struct Track {
     pub end: [f64; 3],
 }
 
+/// The root's position at the start of every tick, kept to make the [`Track`] of a run however
+/// long it turns out to be (an optimisation may end the run early).
+#[derive(Debug, Clone, Default)]
+pub struct TrackRecorder {
+    positions: Vec<[f64; 3]>,
+}
+
+impl TrackRecorder {
+    /// Records the root's position at the start of the next tick, m.
+    pub fn push(&mut self, position: [f64; 3]) {
+        self.positions.push(position);
+    }
+
+    /// The track of the ticks recorded, ending at `end` (the position after the last tick), m:
+    /// the second half starts at tick `ticks / 2`.
+    pub fn track(&self, end: [f64; 3]) -> Track {
+        let start = self.positions.first().copied().unwrap_or(end);
+        let half = self
+            .positions
+            .get(self.positions.len() / 2)
+            .copied()
+            .unwrap_or(end);
+        Track { start, half, end }
+    }
+}
+
 impl Summary {
     /// The summary of `ticks` ticks of `robot` with `seed` that took `wall_seconds`.
     pub fn new(robot: &str, seed: u64, ticks: u64, track: Track, wall_seconds: f64) -> Summary {

@@ -160,9 +160,14 @@ impl Sandbox {
 
 /// Waits until the run in `run_dir` has recorded `rows` ticks of telemetry.
 pub fn wait_for_ticks(run_dir: &Path, rows: usize, timeout: Duration) {
+    wait_for_rows(&run_dir.join("telemetry.csv"), rows, timeout);
+}
+
+/// Waits until the CSV file `path` has `rows` rows below its header.
+pub fn wait_for_rows(path: &Path, rows: usize, timeout: Duration) {
     let until = Instant::now() + timeout;
     loop {
-        let have = std::fs::read_to_string(run_dir.join("telemetry.csv"))
+        let have = std::fs::read_to_string(path)
             .map(|t| t.lines().count().saturating_sub(1))
             .unwrap_or(0);
         if have >= rows {
@@ -170,7 +175,8 @@ pub fn wait_for_ticks(run_dir: &Path, rows: usize, timeout: Duration) {
         }
         assert!(
             Instant::now() < until,
-            "only {have} ticks recorded, waited for {rows}"
+            "{}: only {have} rows, waited for {rows}",
+            path.display()
         );
         std::thread::sleep(Duration::from_millis(50));
     }

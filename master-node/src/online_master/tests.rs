@@ -118,3 +118,84 @@ fn a_checkpointed_master_resumes_with_the_same_evaluations() {
         assert_eq!(out_a, out_b);
     }
 }
+
+/// The stand-in robot's state: the gait in force and the root's x, m.
+struct StandIn {
+    energy: f64,
+    phase: f64,
+    x: f64,
+}
+
+impl StandIn {
+    /// Runs `master` for tick `tick`; returns the evaluation that ended.
+    fn tick(&mut self, master: &mut OptimizingMaster, tick: u64) -> Option<EvaluationRecord> {
+        let mut out = Vec::new();
+        let ended = master
+            .on_tick(tick, [self.x, 0.0], &mut out)
+            .expect("no error");
+        self.apply(&out);
+        self.x += speed(self.energy, self.phase) * 0.01;
+        ended
+    }
+
+    fn apply(&mut self, out: &[ParameterMessage]) {
+        for p in out {
+            match p.module {
+                0 => self.energy = p.energy,
+                1 => self.phase = p.phase,
+                _ => {}
+            }
+        }
+    }
+}
+
+#[test]
+fn a_master_resumed_after_a_gap_repeats_and_loses_no_evaluation() {
+    let mut a = master();
+    let mut robot = StandIn {
+        energy: 0.2,
+        phase: 0.5,
+        x: 0.0,
+    };
+    // Run until the 6th evaluation ends: that is the checkpoint.
+    let mut tick = 0;
+    while a.records().len() < 6 {
+        robot.tick(&mut a, tick);
+        tick += 1;
+    }
+    let saved = postcard::to_allocvec(&a).expect("serialises");
+    // The uninterrupted master goes on.
+    let mut robot_a = StandIn { ..robot };
+    let mut next_a = None;
+    let mut t = tick;
+    while next_a.is_none() {
+        next_a = robot_a.tick(&mut a, t);
+        t += 1;
+    }
+    // The other dies: 3 s pass without it (the robot keeps its gait), then it resumes.
+    let mut b: OptimizingMaster = postcard::from_bytes(&saved).expect("deserialises");
+    for _ in 0..300 {
+        robot.x += speed(robot.energy, robot.phase) * 0.01;
+        tick += 1;
+    }
+    let mut out = Vec::new();
+    b.resume(tick, &mut out).expect("resumes");
+    assert_eq!(out.len(), 2, "the gait in force is sent again");
+    robot.apply(&out);
+    let mut next_b = None;
+    while next_b.is_none() {
+        next_b = robot.tick(&mut b, tick);
+        tick += 1;
+    }
+    let (next_a, next_b) = (next_a.expect("a"), next_b.expect("b"));
+    // Nothing lost, nothing repeated: the evaluation after the checkpoint has the next index,
+    // the same gait, and was measured from the resume on.
+    assert_eq!(next_b.index, 6);
+    assert_eq!(next_a.index, 6);
+    assert_eq!(next_b.vector, next_a.vector);
+    // a started it at the tick the 6th evaluation ended; b lost that tick's successor and 300
+    // more.
+    assert_eq!(next_b.started, next_a.started + 301);
+    assert_eq!(&b.records()[..6], &a.records()[..6]);
+    assert!((next_b.fitness - next_a.fitness).abs() < 0.005);
+}

@@ -121,9 +121,15 @@ impl Participant {
         Ok(())
     }
 
-    /// Acknowledges tick `tick` without a setpoint (the master).
-    pub fn acknowledge(&self, tick: Tick) -> Result<(), BusError> {
-        self.answer(tick, answer_kind::ACK, IDLE)
+    /// Acknowledges tick `tick` without a setpoint (the master); with `stop`, asks the server to
+    /// end the run after this tick.
+    pub fn acknowledge(&self, tick: Tick, stop: bool) -> Result<(), BusError> {
+        let kind = if stop {
+            answer_kind::ACK_STOP
+        } else {
+            answer_kind::ACK
+        };
+        self.answer(tick, kind, IDLE)
     }
 
     fn reject(&mut self, why: Rejected) {

@@ -105,6 +105,9 @@ pub mod answer_kind {
     pub const SETPOINT: u32 = 1;
     /// The master has handled the tick.
     pub const ACK: u32 = 2;
+    /// The master has handled the tick and the run should end after it (the optimisation is
+    /// over and the scenario asks to stop then).
+    pub const ACK_STOP: u32 = 3;
 }
 
 /// What a participant answers the physics server each tick.

@@ -3,6 +3,7 @@
 use super::BusDomain;
 use super::payload::{Answer, Header, StateEnvelope, TickMessage};
 use crate::message::ParameterMessage;
+use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
@@ -49,6 +50,45 @@ pub enum BusError {
     Send { service: String, message: String },
 }
 
+/// The iceoryx2 configuration of `domain`: its prefix and root.
+fn domain_config(domain: &BusDomain) -> Result<Config, BusError> {
+    let mut config = Config::default();
+    config.global.prefix = FileName::new(domain.prefix.as_bytes())
+        .map_err(|e| BusError::Domain(format!("prefix '{}': {e:?}", domain.prefix)))?;
+    let root = domain.root.to_string_lossy();
+    let root = Path::new(root.as_bytes())
+        .map_err(|e| BusError::Domain(format!("root '{root}': {e:?}")))?;
+    config.global.set_root_path(&root);
+    Ok(config)
+}
+
+/// Removes the stale resources of every dead node in `domain` (a process killed without
+/// cleaning up) and returns the names of those nodes.
+pub fn remove_dead_nodes(domain: &BusDomain) -> Result<Vec<String>, BusError> {
+    remove_dead_nodes_in(&domain_config(domain)?)
+}
+
+fn remove_dead_nodes_in(config: &Config) -> Result<Vec<String>, BusError> {
+    let mut dead = Vec::new();
+    Node::<ipc::Service>::list(config, |state| {
+        if let NodeState::Dead(view) = state {
+            let name = view
+                .details()
+                .as_ref()
+                .map_or_else(|| "unnamed".to_string(), |d| d.name().to_string());
+            match view.try_remove_stale_resources() {
+                Ok(()) => dead.push(name),
+                Err(e) => {
+                    tracing::warn!(node = %name, "cannot remove a dead node's resources: {e:?}")
+                }
+            }
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| BusError::Domain(format!("cannot list the nodes: {e:?}")))?;
+    Ok(dead)
+}
+
 /// Largest encoded parameter vector, bytes: postcard of `MAX_MODULES` entries with margin.
 const MAX_PARAMETER_BYTES: usize = crate::robot::MAX_MODULES * 32 + 16;
 
@@ -67,14 +107,14 @@ fn err(service: &str) -> impl Fn(String) -> BusError + '_ {
 
 impl Bus {
     /// Creates this process's node `name` in `domain`, for a robot of `modules` modules.
+    ///
+    /// First removes what dead nodes of the domain left behind (a killed predecessor's ports
+    /// would otherwise keep their places in the services).
     pub fn open(name: &str, domain: &BusDomain, modules: usize) -> Result<Bus, BusError> {
-        let mut config = Config::default();
-        config.global.prefix = FileName::new(domain.prefix.as_bytes())
-            .map_err(|e| BusError::Domain(format!("prefix '{}': {e:?}", domain.prefix)))?;
-        let root = domain.root.to_string_lossy();
-        let root = Path::new(root.as_bytes())
-            .map_err(|e| BusError::Domain(format!("root '{root}': {e:?}")))?;
-        config.global.set_root_path(&root);
+        let config = domain_config(domain)?;
+        for dead in remove_dead_nodes_in(&config)? {
+            tracing::info!(node = %dead, "removed the stale resources of a dead node");
+        }
         let node_name = NodeName::new(name).map_err(|e| BusError::Node {
             node: name.to_string(),
             message: format!("{e:?}"),

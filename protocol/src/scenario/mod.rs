@@ -85,6 +85,10 @@ pub struct OptimizerSpec {
     /// Mirrored limbs share parameters (default true; the paper's symmetric robots).
     #[serde(default = "yes")]
     pub symmetric: bool,
+    /// End the run when Powell's method stops (converged or at its iteration limit) instead of
+    /// walking the best gait until `duration` (default true).
+    #[serde(default = "yes")]
+    pub stop_when_converged: bool,
 }
 
 fn yes() -> bool {

@@ -232,7 +232,14 @@ impl Powell {
     /// After the N lines of an iteration: test convergence, then evaluate `2 p_N - p_0`.
     fn end_of_lines(&mut self, events: &mut Vec<PowellEvent>) {
         let (fp, fret) = (self.f_iteration_start, self.value);
-        if 2.0 * (fp - fret) <= self.config.ftol * (fp.abs() + fret.abs()) + self.config.ftol_abs {
+        // NR's test. On a deterministic function an iteration never ends worse than it started;
+        // on a measured one it can (re-evaluation found the current point slower than it seemed).
+        // A worse iteration is noise, not convergence: it does not stop the method (the iteration
+        // limit still does).
+        let decrease = fp - fret;
+        if decrease >= 0.0
+            && 2.0 * decrease <= self.config.ftol * (fp.abs() + fret.abs()) + self.config.ftol_abs
+        {
             self.end_iteration(None, events);
             self.finish(true, events);
             return;
