@@ -60,6 +60,14 @@ pub fn load(path: &Path, overrides: Overrides) -> Result<Scenario, InputError> {
                 "--duration {d} s ends the run before some scripted changes"
             );
         }
+        // And before some faults.
+        if let Some(faults) = file.faults.as_mut() {
+            faults.kills.retain(|k| k.time < d);
+            for k in &mut faults.kills {
+                k.restart = k.restart.filter(|&r| r < d);
+            }
+            faults.kill_master.retain(|&t| t < d);
+        }
     }
     if let Some(s) = overrides.seed {
         file.seed = s;

@@ -8,7 +8,9 @@ use crate::parent::ParentView;
 use protocol::geometry::HINGE_LIMIT;
 use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
 use protocol::units::{MAX_ENERGY, TAU, TICK};
+use protocol::fault::{self, FailedSet};
 use protocol::{ModuleIndex, Robot, Role};
+use std::sync::Arc;
 
 /// Everything a module's firmware is configured with at start.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,6 +54,8 @@ impl FirmwareConfig {
 /// A message delivered to a module at the start of a tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Inbound {
+    /// The master's topology: the failed modules, to re-route around.
+    Topology(FailedSet),
     /// A (possibly relayed) oscillator state from upstream.
     State(StateMessage),
     /// New CPG parameters from the master.
@@ -96,6 +100,10 @@ pub struct Firmware {
     last: Option<(Tick, Outbound)>,
     rejected: u64,
     integration_failures: u64,
+    /// The robot, to re-route when the topology changes (`None`: the topology is ignored).
+    robot: Option<Arc<Robot>>,
+    /// Whom this module listens to: the nearest live ancestor.
+    delivery_parent: Option<ModuleIndex>,
 }
 
 impl Firmware {
@@ -112,7 +120,47 @@ impl Firmware {
             last: None,
             rejected: 0,
             integration_failures: 0,
+            robot: None,
+            delivery_parent: None,
             config,
+        }
+    }
+
+    /// The firmware of module `index` of `robot` with its random initial state from `seed`, able
+    /// to re-route around failed modules.
+    pub fn for_robot(robot: &Arc<Robot>, index: ModuleIndex, seed: u64) -> Option<Firmware> {
+        let config = FirmwareConfig::from_robot(robot, index, seed)?;
+        let mut firmware = Firmware::new(config);
+        firmware.delivery_parent = robot.modules[index].parent();
+        firmware.robot = Some(robot.clone());
+        Some(firmware)
+    }
+
+    /// Starts the firmware at tick `tick` instead of 0 (a module restarted mid-run): its
+    /// oscillator begins there from its initial state.
+    pub fn starting_at(mut self, tick: Tick) -> Firmware {
+        self.state_tick = tick;
+        self
+    }
+
+    /// The module this one listens to (its nearest live ancestor).
+    pub fn delivery_parent(&self) -> Option<ModuleIndex> {
+        self.delivery_parent
+    }
+
+    /// Applies the topology `failed`: listens to the nearest live ancestor and couples to the
+    /// nearest live oscillating one. A new coupling source starts from no parent state.
+    fn apply_topology(&mut self, failed: FailedSet) {
+        let Some(robot) = self.robot.clone() else {
+            return;
+        };
+        let me = self.config.index;
+        self.delivery_parent = fault::delivery_parent(&robot, me, failed);
+        let source = fault::coupling_source(&robot, me, failed);
+        if source != self.config.coupling_source {
+            tracing::info!(module = me, ?source, "re-routed: coupling to a new parent");
+            self.config.coupling_source = source;
+            self.parent = None;
         }
     }
 
@@ -156,7 +204,15 @@ impl Firmware {
             return out;
         }
         let mut relay = None;
-        for message in inbox {
+        // The topology first, so that states are judged by the new route; then states, then
+        // parameters. The order of arrival within a tick does not matter.
+        let inbox: Vec<Inbound> = inbox.into_iter().copied().collect();
+        for message in &inbox {
+            if let Inbound::Topology(failed) = *message {
+                self.apply_topology(failed);
+            }
+        }
+        for message in &inbox {
             match *message {
                 Inbound::State(s) => {
                     if self.accept_state(s) {
@@ -168,6 +224,7 @@ impl Firmware {
                         self.rejected += 1;
                     }
                 }
+                Inbound::Topology(_) => {}
             }
         }
         self.advance_to(tick);

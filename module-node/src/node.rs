@@ -6,11 +6,13 @@
 //! held back until the tick after the one they were sent in, so the multi-process run delivers
 //! exactly what the in-process runner delivers.
 
-use crate::firmware::{Firmware, FirmwareConfig, Inbound};
+use crate::firmware::{Firmware, Inbound};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, Participant, Rejected, SENDER_MASTER, StateEnvelope,
-    TickError, answer_kind, decode_parameters,
+    TickError, TopologyMessage, answer_kind, decode_parameters,
 };
+use protocol::fault::FailedSet;
+use std::sync::Arc;
 use protocol::message::Tick;
 use protocol::scenario::{Scenario, ScenarioError};
 use std::path::PathBuf;
@@ -62,20 +64,26 @@ fn send_error<E: std::fmt::Debug>(service: &'static str) -> impl Fn(E) -> BusErr
 }
 
 /// Runs the module until the server's stop tick or `stop`.
+///
+/// Faults the scenario schedules happen for real: at its death tick the module kills its own
+/// process (SIGKILL, before answering). A process started after that tick is the module's
+/// restart: it stays silent until the scheduled restart tick (or answers at once when none is
+/// scheduled, as after `yamor restart`) and begins there from its initial state.
 pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, ModuleError> {
     let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
-    let robot = &scenario.robot;
+    let robot = Arc::new(scenario.robot.clone());
     let me = options.module;
-    let config = FirmwareConfig::from_robot(robot, me, scenario.file.seed)
-        .ok_or(ModuleError::NoSuchModule(me))?;
-    let parent = robot.modules[me].parent();
-    let mut firmware = Firmware::new(config);
+    let mut firmware =
+        Firmware::for_robot(&robot, me, scenario.file.seed).ok_or(ModuleError::NoSuchModule(me))?;
     let bus = Bus::open(&format!("module-{me}"), &options.bus, robot.len())?;
     let run_id = options.run_id;
     let mut barrier = Participant::new(&bus, me as u32, run_id, options.silence_timeout)?;
     let state_publisher = bus.state_publisher(me)?;
-    let state_subscriber = parent.map(|p| bus.state_subscriber(p)).transpose()?;
+    let mut listening = firmware.delivery_parent();
+    let mut state_subscriber = listening.map(|p| bus.state_subscriber(p)).transpose()?;
     let parameters = bus.parameter_subscriber()?;
+    let topology = bus.topology_subscriber()?;
+    let death = scenario.faults.death(me);
 
     let mut report = ModuleReport::default();
     let mut pending: Vec<(Tick, Inbound)> = Vec::new();
@@ -84,15 +92,40 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         report.rejected += 1;
         tracing::warn!(%why, "message rejected");
     };
+    // Whether this process is a restart, and the tick it begins at.
+    let mut begins: Option<Tick> = None;
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
-        if let (Some(sub), Some(parent)) = (&state_subscriber, parent) {
+        let start = *begins.get_or_insert_with(|| match death {
+            Some(d) if k >= d => scenario.faults.restart(me).unwrap_or(k),
+            _ => 0,
+        });
+        if start > 0 && k == start {
+            firmware = firmware.starting_at(k);
+            tracing::warn!(tick = k, "restarted: joining the run");
+        }
+        if start == 0 && death == Some(k) {
+            tracing::error!(tick = k, "the scenario kills this module now");
+            // SAFETY: raise(3) of SIGKILL on this process: the scheduled, real death.
+            unsafe { libc::raise(libc::SIGKILL) };
+        }
+        if let (Some(sub), Some(parent)) = (&state_subscriber, listening) {
             while let Ok(Some(sample)) = sub.receive() {
                 let env: StateEnvelope = *sample.payload();
                 match check(&env.header, run_id, parent as u32) {
                     Ok(()) => pending.push((env.header.tick, Inbound::State(env.state))),
                     Err(why) => reject(why),
                 }
+            }
+        }
+        while let Ok(Some(sample)) = topology.receive() {
+            let message: TopologyMessage = *sample.payload();
+            match check(&message.header, run_id, SENDER_MASTER) {
+                Ok(()) => pending.push((
+                    message.header.tick,
+                    Inbound::Topology(FailedSet(message.failed)),
+                )),
+                Err(why) => reject(why),
             }
         }
         while let Ok(Some(sample)) = parameters.receive() {
@@ -110,6 +143,9 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                 ),
                 None => reject(Rejected::Malformed("parameter vector")),
             }
+        }
+        if k < start {
+            continue; // a restarted module waits for its tick, silent
         }
         // Deliver what was sent during earlier ticks; keep the rest for later.
         inbox.clear();
@@ -132,6 +168,12 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                 .map_err(send_error("yamor/state"))?;
         }
         barrier.answer(k, answer_kind::SETPOINT, out.setpoint)?;
+        // Re-routed: listen to the new parent from now on (its service keeps its latest state).
+        if firmware.delivery_parent() != listening {
+            listening = firmware.delivery_parent();
+            state_subscriber = listening.map(|p| bus.state_subscriber(p)).transpose()?;
+            tracing::warn!(tick = k, parent = ?listening, "listening to a new parent");
+        }
         report.ticks += 1;
     }
     report.rejected += firmware.rejected() + barrier.rejected();

@@ -11,6 +11,7 @@ use crate::error::BuildError;
 use crate::telemetry::TelemetryRow;
 use crate::world::RobotWorld;
 use protocol::Robot;
+use protocol::fault::{DeadServo, FailedSet};
 use protocol::message::{SetpointMessage, Tick};
 use protocol::units::TICK;
 
@@ -19,6 +20,7 @@ pub struct ServerCore {
     world: RobotWorld,
     row: TelemetryRow,
     tick: Tick,
+    failed: FailedSet,
 }
 
 impl ServerCore {
@@ -32,7 +34,40 @@ impl ServerCore {
             world: RobotWorld::build(robot, config)?,
             row,
             tick: 0,
+            failed: FailedSet::NONE,
         })
+    }
+
+    /// The modules held failed.
+    pub fn failed(&self) -> FailedSet {
+        self.failed
+    }
+
+    /// Module `module` has died: from now on its setpoints are ignored and its servo follows
+    /// `policy` (hold the joint where it is now, or go limp).
+    pub fn fail(&mut self, module: usize, policy: DeadServo) {
+        if module >= self.row.targets.len() || self.failed.contains(module) {
+            return;
+        }
+        self.failed.insert(module);
+        match policy {
+            DeadServo::Hold => {
+                let angle = self.world.joint_angle(module);
+                self.world.set_setpoint(module, angle, 0.0);
+                self.row.targets[module] = angle;
+            }
+            DeadServo::Limp => self.world.set_limp(module, true),
+        }
+        self.row.x[module] = 0.0;
+        self.row.v[module] = 0.0;
+    }
+
+    /// Module `module` is back (a new process took its place): its setpoints count again.
+    pub fn revive(&mut self, module: usize) {
+        if self.failed.contains(module) {
+            self.failed.remove(module);
+            self.world.set_limp(module, false);
+        }
     }
 
     /// The tick being run (or next to run).
@@ -65,8 +100,9 @@ impl ServerCore {
     }
 
     /// Applies module `module`'s setpoint for this tick and records it.
+    /// A failed module's setpoint is ignored.
     pub fn apply(&mut self, module: usize, setpoint: &SetpointMessage) {
-        if module >= self.row.targets.len() {
+        if module >= self.row.targets.len() || self.failed.contains(module) {
             return;
         }
         self.world

@@ -33,6 +33,7 @@ mod assemble;
 mod config;
 mod core;
 mod error;
+pub mod faults;
 mod layout;
 pub mod node;
 mod servo;

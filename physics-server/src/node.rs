@@ -9,6 +9,7 @@
 use crate::config::WorldConfig;
 use crate::core::ServerCore;
 use crate::error::BuildError;
+use crate::faults::{self, Detection, FaultEvent, FaultLog};
 use crate::summary::{Summary, TrackRecorder};
 use crate::telemetry::TelemetryWriter;
 use protocol::bus::{
@@ -138,6 +139,9 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let tick_length = Duration::from_secs_f64(protocol::units::TICK);
     let started = Instant::now();
     let mut track = TrackRecorder::default();
+    let mut log = FaultLog::new(&options.run_dir);
+    let faults_path = log.path().to_path_buf();
+    let names: Vec<String> = robot.modules.iter().map(|m| m.id.clone()).collect();
     let mut lateness = Vec::new();
     let mut answered = vec![false; roll.modules + 1];
     // Participants still waited for, and their consecutive missed deadlines.
@@ -161,6 +165,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         } else {
             Instant::now()
         };
+        let failed = core.failed().0;
         let row = core.begin_tick();
         let mut message = TickMessage {
             header: Header::new(SENDER_SERVER, options.run_id, k),
@@ -168,16 +173,24 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             modules: roll.modules as u32,
             root: row.root,
             angles: [0.0; MAX_MODULES],
+            failed,
         };
         message.angles[..roll.modules].copy_from_slice(&row.angles);
+        // A module scheduled to come back at this tick is waited for again.
+        for (i, w) in waited.iter_mut().enumerate().take(roll.modules) {
+            if scenario.faults.restart(i) == Some(k) {
+                *w = true;
+            }
+        }
         publish_tick(&tick_pub, &tick_notify, message)?;
         let wait_until = tick_start + if realtime { tick_length } else { deadline };
         answered.iter_mut().for_each(|a| *a = false);
-        collect(
+        let mut dead = collect(
             Tick {
                 k,
                 run_id: options.run_id,
                 until: wait_until,
+                domain: (!realtime).then_some(&options.bus),
             },
             &roll,
             (&answers, &listener),
@@ -185,17 +198,44 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             (&mut answered, &waited),
             &mut counters,
         );
+        if realtime && k % 10 == 0 && waited.iter().zip(&answered).any(|(w, a)| *w && !*a) {
+            dead = faults::dead_participants(&options.bus);
+        }
+        let fault_error = record_error(&faults_path);
+        for s in dead {
+            let Some(i) = roll.slot(s) else { continue };
+            if !waited[i] || answered[i] {
+                continue;
+            }
+            waited[i] = false;
+            misses[i] = 0;
+            let how = Detection::DeadNode;
+            let event = if i < roll.modules {
+                core.fail(i, scenario.faults.policy);
+                FaultEvent::ModuleFailed { module: i, how }
+            } else {
+                FaultEvent::MasterGone { how }
+            };
+            log.record(k, event, &names).map_err(&fault_error)?;
+        }
         for s in roll.senders() {
             let Some(i) = roll.slot(s) else { continue };
             if answered[i] {
                 misses[i] = 0;
-                if !waited[i] {
+                if !waited[i] || core.failed().contains(i) {
                     waited[i] = true;
                     tracing::warn!(
                         tick = k,
                         who = roll.name(s),
                         "answering again: back in the barrier"
                     );
+                    let event = if i < roll.modules {
+                        core.revive(i);
+                        FaultEvent::ModuleRejoined { module: i }
+                    } else {
+                        FaultEvent::MasterBack
+                    };
+                    log.record(k, event, &names).map_err(&fault_error)?;
                 }
                 continue;
             }
@@ -216,9 +256,16 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                     tracing::error!(
                         tick = k,
                         who = roll.name(s),
-                        "missed {MAX_MISSES} deadlines in a row: no longer waited for; its last \
-                         setpoint holds"
+                        "missed {MAX_MISSES} deadlines in a row: no longer waited for"
                     );
+                    let how = Detection::MissedDeadlines;
+                    let event = if i < roll.modules {
+                        core.fail(i, scenario.faults.policy);
+                        FaultEvent::ModuleFailed { module: i, how }
+                    } else {
+                        FaultEvent::MasterGone { how }
+                    };
+                    log.record(k, event, &names).map_err(&fault_error)?;
                 }
             }
         }
@@ -242,6 +289,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         modules: roll.modules as u32,
         root: core.world().root_pose(),
         angles: [0.0; MAX_MODULES],
+        failed: core.failed().0,
     };
     publish_tick(&tick_pub, &tick_notify, last)?;
     writer.finish().map_err(record_error(&telemetry_path))?;
@@ -351,14 +399,22 @@ fn wait_for_hellos(
 pub const MAX_MISSES: u32 = 3;
 
 /// The tick being collected.
-struct Tick {
+struct Tick<'a> {
     k: u64,
     run_id: u64,
     until: Instant,
+    /// Where to look for dead participants while waiting (lockstep only).
+    domain: Option<&'a BusDomain>,
 }
 
+/// A participant still missing this long into a tick is looked for among the dead nodes, and
+/// again at this interval.
+const DEAD_CHECK: Duration = Duration::from_millis(20);
+
 /// Collects the answers to tick `k` until every waited-for participant has answered or `until`
-/// passes. `answered[i]` says who answered; `waited[i]` who is waited for.
+/// passes. `answered[i]` says who answered; `waited[i]` who is waited for. A participant still
+/// missing after [`DEAD_CHECK`] is looked for among the dead nodes: returns the dead ones found
+/// (their senders), which are then no longer waited for in this tick.
 fn collect(
     tick: Tick,
     roll: &Roll,
@@ -366,8 +422,17 @@ fn collect(
     core: &mut ServerCore,
     (answered, waited): (&mut [bool], &[bool]),
     counters: &mut Counters,
-) {
-    let Tick { k, run_id, until } = tick;
+) -> Vec<u32> {
+    let Tick {
+        k,
+        run_id,
+        until,
+        domain,
+    } = tick;
+    let started = Instant::now();
+    let mut next_check = started + DEAD_CHECK;
+    let mut dead: Vec<u32> = Vec::new();
+    let mut gone = vec![false; waited.len()];
     let mut late = 0;
     let mut stop_asked = false;
     loop {
@@ -395,15 +460,42 @@ fn collect(
                 _ => {}
             }
         });
-        if answered.iter().zip(waited).all(|(a, w)| *a || !*w) {
+        let complete = |answered: &[bool], gone: &[bool]| {
+            answered
+                .iter()
+                .zip(waited)
+                .zip(gone)
+                .all(|((a, w), g)| *a || !*w || *g)
+        };
+        if complete(answered, &gone) {
             break;
         }
         let now = Instant::now();
         if now >= until {
             break;
         }
-        let _ = listener.timed_wait(|_| {}, until - now);
+        if let Some(domain) = domain
+            && now >= next_check
+        {
+            next_check = now + DEAD_CHECK;
+            for s in crate::faults::dead_participants(domain) {
+                if let Some(i) = roll.slot(s) {
+                    gone[i] = true;
+                    dead.push(s);
+                }
+            }
+            if complete(answered, &gone) {
+                break;
+            }
+        }
+        let wait = if domain.is_some() {
+            (until - now).min(next_check.saturating_duration_since(now))
+        } else {
+            until - now
+        };
+        let _ = listener.timed_wait(|_| {}, wait.max(Duration::from_micros(100)));
     }
     counters.late += late;
     counters.stop_asked |= stop_asked;
+    dead
 }

@@ -8,6 +8,7 @@
 //! - [`scenario`]: what a run is; [`bus`]: the iceoryx2 bus; [`link`]: the Bluetooth link model.
 
 pub mod bus;
+pub mod fault;
 pub mod geometry;
 pub mod link;
 pub mod message;

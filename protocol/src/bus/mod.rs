@@ -23,12 +23,13 @@ pub use domain::{BusDomain, SHM_DIR};
 pub use participant::{Participant, TickError};
 pub use payload::{
     Answer, Header, PROTOCOL_VERSION, Rejected, SENDER_MASTER, SENDER_SERVER, StateEnvelope,
-    TickMessage, answer_kind,
+    TickMessage, TopologyMessage, answer_kind,
 };
 pub use services::{
     AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError,
     ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber, TickListener,
-    TickNotifier, TickPublisher, TickSubscriber, decode_parameters, encode_parameters,
+    TickNotifier, TickPublisher, TickSubscriber, TopologyPublisher, TopologySubscriber,
+    decode_parameters, encode_parameters,
     remove_dead_nodes,
 };
 

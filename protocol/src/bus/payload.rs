@@ -7,7 +7,7 @@ use crate::robot::MAX_MODULES;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of the bus protocol; a message of another version is rejected.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Sender id of the physics server.
 pub const SENDER_SERVER: u32 = u32::MAX;
@@ -84,6 +84,20 @@ pub struct TickMessage {
     pub root: Pose,
     /// Joint angles at the tick's start, rad.
     pub angles: [f64; MAX_MODULES],
+    /// The modules the server holds failed (a [`crate::fault::FailedSet`]'s bits).
+    pub failed: [u64; 2],
+}
+
+/// The master's topology: which modules failed. Every live module re-routes its coupling past
+/// them (see [`crate::fault`]). Kept by the service for late joiners, like the parameters.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("yamor::TopologyMessage")]
+pub struct TopologyMessage {
+    /// Sender is the master; `tick` is when it was sent.
+    pub header: Header,
+    /// The failed modules (a [`crate::fault::FailedSet`]'s bits).
+    pub failed: [u64; 2],
 }
 
 /// A module's state to its children, or a rigid module relaying its parent's.

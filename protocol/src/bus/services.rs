@@ -1,7 +1,7 @@
 //! Opening the run's services, all with the same settings.
 
 use super::BusDomain;
-use super::payload::{Answer, Header, StateEnvelope, TickMessage};
+use super::payload::{Answer, Header, StateEnvelope, TickMessage, TopologyMessage};
 use crate::message::ParameterMessage;
 use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
@@ -30,6 +30,10 @@ pub type AnswerListener = Listener<ipc::Service>;
 pub type StatePublisher = Publisher<ipc::Service, StateEnvelope, ()>;
 /// Receives a parent's states.
 pub type StateSubscriber = Subscriber<ipc::Service, StateEnvelope, ()>;
+/// Publishes the topology (the master).
+pub type TopologyPublisher = Publisher<ipc::Service, TopologyMessage, ()>;
+/// Receives the topology (modules).
+pub type TopologySubscriber = Subscriber<ipc::Service, TopologyMessage, ()>;
 /// Publishes parameter vectors (the master).
 pub type ParameterPublisher = Publisher<ipc::Service, [u8], Header>;
 /// Receives parameter vectors (modules).
@@ -152,6 +156,7 @@ impl Bus {
         publishers: usize,
         subscribers: usize,
         buffer: usize,
+        history: usize,
     ) -> Result<
         iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>,
         BusError,
@@ -163,7 +168,7 @@ impl Bus {
             .max_subscribers(subscribers)
             .max_nodes(self.max_nodes())
             .subscriber_max_buffer_size(buffer)
-            .history_size(0)
+            .history_size(history)
             .open_or_create()
             .map_err(|e| err(name)(format!("{e:?}")))
     }
@@ -194,7 +199,7 @@ impl Bus {
         >,
         BusError,
     > {
-        self.pub_sub::<TickMessage>(TICK, 2, self.modules + 4, 4)
+        self.pub_sub::<TickMessage>(TICK, 2, self.modules + 4, 4, 0)
     }
 
     fn answer_service(
@@ -203,7 +208,7 @@ impl Bus {
         iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, Answer, ()>,
         BusError,
     > {
-        self.pub_sub::<Answer>(ANSWER, self.modules + 4, 2, 4 * (self.modules + 4))
+        self.pub_sub::<Answer>(ANSWER, self.modules + 4, 2, 4 * (self.modules + 4), 0)
     }
 
     /// The four services of the tick barrier: ticks, their event, answers, their event.
@@ -286,10 +291,26 @@ impl Bus {
         ))
     }
 
+    /// The state service of module `module`. It keeps the latest state, so that a child that
+    /// starts listening to it (re-routed around a dead module, or restarted) gets it at once.
+    fn state_service(
+        &self,
+        module: usize,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+            ipc::Service,
+            StateEnvelope,
+            (),
+        >,
+        BusError,
+    > {
+        self.pub_sub::<StateEnvelope>(&state_service(module), 2, self.modules + 2, 8, 1)
+    }
+
     /// The state publisher of module `module`.
     pub fn state_publisher(&self, module: usize) -> Result<StatePublisher, BusError> {
         let name = state_service(module);
-        self.pub_sub::<StateEnvelope>(&name, 2, self.modules + 2, 8)?
+        self.state_service(module)?
             .publisher_builder()
             .create()
             .map_err(port(&name))
@@ -298,10 +319,48 @@ impl Bus {
     /// A subscriber to the states of module `module`.
     pub fn state_subscriber(&self, module: usize) -> Result<StateSubscriber, BusError> {
         let name = state_service(module);
-        self.pub_sub::<StateEnvelope>(&name, 2, self.modules + 2, 8)?
+        self.state_service(module)?
             .subscriber_builder()
             .create()
             .map_err(port(&name))
+    }
+
+    fn topology_service(
+        &self,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+            ipc::Service,
+            TopologyMessage,
+            (),
+        >,
+        BusError,
+    > {
+        self.node
+            .service_builder(&Self::service_name(TOPOLOGY)?)
+            .publish_subscribe::<TopologyMessage>()
+            .max_publishers(2)
+            .max_subscribers(self.modules + 4)
+            .max_nodes(self.max_nodes())
+            .subscriber_max_buffer_size(8)
+            .history_size(1)
+            .open_or_create()
+            .map_err(|e| err(TOPOLOGY)(format!("{e:?}")))
+    }
+
+    /// The master's topology publisher.
+    pub fn topology_publisher(&self) -> Result<TopologyPublisher, BusError> {
+        self.topology_service()?
+            .publisher_builder()
+            .create()
+            .map_err(port(TOPOLOGY))
+    }
+
+    /// A module's topology subscriber.
+    pub fn topology_subscriber(&self) -> Result<TopologySubscriber, BusError> {
+        self.topology_service()?
+            .subscriber_builder()
+            .create()
+            .map_err(port(TOPOLOGY))
     }
 
     fn parameter_service(
@@ -352,6 +411,8 @@ fn port<E: std::fmt::Debug>(service: &str) -> impl Fn(E) -> BusError + '_ {
 pub const TICK: &str = "yamor/tick";
 /// Name of the answer service.
 pub const ANSWER: &str = "yamor/answer";
+/// Name of the topology service.
+pub const TOPOLOGY: &str = "yamor/topology";
 /// Name of the parameter service.
 pub const PARAMETERS: &str = "yamor/parameters";
 

@@ -18,6 +18,7 @@ mod error;
 
 pub use error::ScenarioError;
 
+use crate::fault::{FaultSchedule, FaultsSpec};
 use crate::message::{ParameterMessage, Tick};
 use crate::robot::Robot;
 use crate::units::{MAX_ENERGY, TICK};
@@ -62,6 +63,9 @@ pub struct ScenarioFile {
     /// Online optimisation: the master runs Powell's method for the whole run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimizer: Option<OptimizerSpec>,
+    /// Module and master deaths (see [`crate::fault`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub faults: Option<FaultsSpec>,
 }
 
 /// Where the optimisation starts.
@@ -122,6 +126,8 @@ pub struct Scenario {
     pub robot_path: PathBuf,
     /// The resolved robot.
     pub robot: Robot,
+    /// When modules and the master die, from the `[faults]` section.
+    pub faults: FaultSchedule,
 }
 
 impl Scenario {
@@ -200,10 +206,16 @@ impl Scenario {
                 "scripted changes and an [optimizer] section exclude each other".into(),
             ));
         }
+        let faults = match &file.faults {
+            Some(spec) => FaultSchedule::new(spec, &robot, file.duration, file.seed)
+                .map_err(|(name, problem)| field(name, problem))?,
+            None => FaultSchedule::default(),
+        };
         Ok(Scenario {
             file,
             robot_path,
             robot,
+            faults,
         })
     }
 
@@ -222,6 +234,7 @@ impl Scenario {
             deadline: default_deadline(),
             changes: Vec::new(),
             optimizer: None,
+            faults: None,
         };
         Scenario::new(file, robot_path.clone(), robot, &robot_path)
     }
