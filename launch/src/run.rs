@@ -82,14 +82,19 @@ pub fn plan(scenario: &Scenario, run_id: u64, run_dir: &Path, binaries: &Path) -
         ),
     ];
     for i in 0..scenario.robot.len() {
-        processes.push(
-            ProcessSpec::new(
-                format!("module-{i}"),
-                binaries.join("module-node"),
-                Role::Participant,
-            )
-            .args(["--module".to_string(), i.to_string()]),
-        );
+        let spec = ProcessSpec::new(
+            format!("module-{i}"),
+            binaries.join("module-node"),
+            Role::Participant,
+        )
+        .args(["--module".to_string(), i.to_string()]);
+        // A module the scenario kills and brings back is started again after its death; the
+        // new process waits for its restart tick.
+        processes.push(if scenario.faults.restart(i).is_some() {
+            spec.restart(RestartPolicy::OnFailure { max_restarts: 1 })
+        } else {
+            spec
+        });
     }
     RunPlan::new(run_id, run_dir, processes)
 }

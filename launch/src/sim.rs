@@ -7,7 +7,9 @@ use master_node::MasterLogic;
 use master_node::progress::OptimizationProgress;
 use master_node::records::{RecordError, Records};
 use master_node::setup::{OptimizerSetupError, master_for};
+use master_node::topology::TopologyLog;
 use physics_server::BuildError;
+use physics_server::faults::FaultLog;
 use physics_server::summary::{Summary, TrackRecorder};
 use physics_server::telemetry::TelemetryWriter;
 use protocol::scenario::Scenario;
@@ -32,6 +34,13 @@ pub enum SimError {
         path: std::path::PathBuf,
         source: std::io::Error,
     },
+}
+
+fn fault_error(path: &Path, e: std::io::Error) -> SimError {
+    SimError::Records(RecordError::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 /// Runs `scenario` in one process, writing the run directory `out`. Returns the summary.
@@ -82,12 +91,25 @@ pub fn run_with_master(
     let started = Instant::now();
     let mut track = TrackRecorder::default();
     let mut ran = 0;
+    let mut faults = FaultLog::new(dir.path());
+    let mut topology = TopologyLog::new(dir.path());
+    let names: Vec<String> = sim.robot().modules.iter().map(|m| m.id.clone()).collect();
     progress.set_length(ticks);
     for k in 0..ticks {
         let row = sim.step();
         writer.write(row).map_err(io_error)?;
         track.push(row.root.position);
         ran += 1;
+        for (tick, event) in sim.fault_events() {
+            faults
+                .record(*tick, event.clone(), &names)
+                .map_err(|e| fault_error(faults.path(), e))?;
+        }
+        if let Some(t) = sim.topology() {
+            topology
+                .record(k, t, sim.robot())
+                .map_err(|e| fault_error(&dir.path().join("topology.csv"), e))?;
+        }
         if let Some(record) = sim.evaluation() {
             records.evaluated(sim.master(), record)?;
             progress.set_message(OptimizationProgress::of(record).to_string());

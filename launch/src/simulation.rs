@@ -9,11 +9,14 @@
 //! Messages sent during tick k are delivered at tick k + 1. The multi-process run follows the same
 //! steps with the same library code, over iceoryx2 instead of [`CpgNetwork`]'s in-memory queues.
 
+use master_node::topology::FailureWatch;
 use master_node::{EvaluationRecord, Master, MasterLogic, OptimizingMasterError, ParameterChange};
 use module_node::CpgNetwork;
+use physics_server::faults::{Detection, FaultEvent};
 use physics_server::telemetry::TelemetryRow;
 use physics_server::{BuildError, RobotWorld, ServerCore, WorldConfig};
 use protocol::Robot;
+use protocol::fault::{FailedSet, FaultSchedule};
 use protocol::message::{ParameterMessage, Tick};
 use protocol::scenario::Scenario;
 use protocol::units::TICK;
@@ -27,6 +30,9 @@ pub struct SimConfig {
     pub world: WorldConfig,
     /// Parameter changes the master sends, at their ticks.
     pub changes: Vec<ParameterChange>,
+    /// Module deaths and restarts (the master's deaths are for the multi-process run only: in one
+    /// process there is no master process to kill).
+    pub faults: FaultSchedule,
 }
 
 /// A robot, its firmware and its world, advancing one tick at a time.
@@ -38,6 +44,12 @@ pub struct Simulation {
     sent: Vec<ParameterMessage>,
     evaluation: Option<EvaluationRecord>,
     master_error: Option<OptimizingMasterError>,
+    faults: FaultSchedule,
+    watch: FailureWatch,
+    /// Fault events of the last tick.
+    events: Vec<(Tick, FaultEvent)>,
+    /// The topology the master sent during the last tick.
+    topology: Option<FailedSet>,
 }
 
 impl SimConfig {
@@ -51,6 +63,7 @@ impl SimConfig {
                 .into_iter()
                 .map(|(tick, message)| ParameterChange { tick, message })
                 .collect(),
+            faults: scenario.faults.clone(),
         }
     }
 }
@@ -76,6 +89,10 @@ impl Simulation {
             sent: Vec::new(),
             evaluation: None,
             master_error: None,
+            faults: config.faults.clone(),
+            watch: FailureWatch::default(),
+            events: Vec::new(),
+            topology: None,
         })
     }
 
@@ -92,6 +109,16 @@ impl Simulation {
     /// The fitness evaluation that ended during the last tick, if any.
     pub fn evaluation(&self) -> Option<&EvaluationRecord> {
         self.evaluation.as_ref()
+    }
+
+    /// The fault events of the last tick (deaths, rejoins), with their ticks.
+    pub fn fault_events(&self) -> &[(Tick, FaultEvent)] {
+        &self.events
+    }
+
+    /// The topology the master sent during the last tick, if it sent one.
+    pub fn topology(&self) -> Option<FailedSet> {
+        self.topology
     }
 
     /// The master's failure, if it failed (it then sends nothing more).
@@ -128,13 +155,48 @@ impl Simulation {
     /// issued during it.
     pub fn step(&mut self) -> &TelemetryRow {
         let tick = self.core.tick();
+        self.events.clear();
+        self.topology = None;
+        // Deaths and restarts due now, as the module processes would do them.
+        let n = self.robot.len();
+        for i in 0..n {
+            if self.faults.death(i) == Some(tick) {
+                self.cpg.kill(i);
+            }
+            if self.faults.restart(i) == Some(tick) {
+                self.cpg.restart(i);
+            }
+        }
+        let failed = self.core.failed();
         self.core.begin_tick();
         for (i, out) in self.cpg.step().iter().enumerate() {
             self.core.apply(i, &out.setpoint);
         }
+        // What the physics server notices during the tick: the dead are failed, the restarted
+        // answer again.
+        for i in 0..n {
+            if self.faults.death(i) == Some(tick) {
+                self.core.fail(i, self.faults.policy);
+                let how = Detection::Scheduled;
+                self.events
+                    .push((tick, FaultEvent::ModuleFailed { module: i, how }));
+            }
+            if self.faults.restart(i) == Some(tick) {
+                self.core.revive(i);
+                self.events
+                    .push((tick, FaultEvent::ModuleRejoined { module: i }));
+            }
+        }
         self.sent.clear();
         let root = self.core.row().root.position;
         self.evaluation = None;
+        if let Some(topology) = self.watch.update(failed) {
+            self.cpg.send_topology(topology);
+            self.topology = Some(topology);
+            if let Err(e) = self.master.on_failures(tick, topology) {
+                self.master_error.get_or_insert(e);
+            }
+        }
         if self.master_error.is_none() {
             match self
                 .master

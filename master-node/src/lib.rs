@@ -20,6 +20,7 @@ pub mod progress;
 pub mod records;
 mod schedule;
 pub mod setup;
+pub mod topology;
 
 pub use logic::MasterLogic;
 pub use online_master::{

@@ -2,6 +2,7 @@
 
 use crate::online_master::{EvaluationRecord, OptimizingMaster, OptimizingMasterError};
 use crate::schedule::Master;
+use protocol::fault::FailedSet;
 use protocol::message::{ParameterMessage, Tick};
 
 /// The master's behaviour in the lockstep protocol.
@@ -28,6 +29,19 @@ impl MasterLogic {
                 Ok(None)
             }
             MasterLogic::Optimizing(master) => master.on_tick(tick, root, out),
+        }
+    }
+
+    /// The failed modules changed to `failed` at tick `tick` (the master sends the new topology
+    /// itself): an optimising master starts again on the damaged body.
+    pub fn on_failures(
+        &mut self,
+        tick: Tick,
+        failed: FailedSet,
+    ) -> Result<(), OptimizingMasterError> {
+        match self {
+            MasterLogic::Scripted(_) => Ok(()),
+            MasterLogic::Optimizing(master) => master.adapt(tick, failed),
         }
     }
 

@@ -17,11 +17,13 @@
 
 use crate::records::{RecordError, Records};
 use crate::setup::{OptimizerSetupError, master_in};
+use crate::topology::{FailureWatch, TopologyLog};
 use crate::{MasterLogic, OptimizingMasterError};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, SENDER_MASTER, TickError,
-    encode_parameters,
+    TopologyMessage, TopologyPublisher, encode_parameters,
 };
+use protocol::fault::FailedSet;
 use protocol::message::{ParameterMessage, Tick};
 use protocol::scenario::{Scenario, ScenarioError};
 use std::path::PathBuf;
@@ -94,6 +96,21 @@ fn publish(
     Ok(())
 }
 
+fn publish_topology(
+    publisher: &TopologyPublisher,
+    run_id: u64,
+    tick: Tick,
+    failed: FailedSet,
+) -> Result<(), BusError> {
+    publisher
+        .send_copy(TopologyMessage {
+            header: Header::new(SENDER_MASTER, run_id, tick),
+            failed: failed.0,
+        })
+        .map_err(send_error("yamor/topology"))?;
+    Ok(())
+}
+
 /// Runs the master until the server's stop tick or `stop`.
 pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, MasterError> {
     let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
@@ -122,6 +139,9 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
     let run_id = options.run_id;
     let mut barrier = Participant::new(&bus, SENDER_MASTER, run_id, options.silence_timeout)?;
     let parameters = bus.parameter_publisher()?;
+    let topology = bus.topology_publisher()?;
+    let mut watch = FailureWatch::default();
+    let mut topology_log = TopologyLog::new(&options.run_dir);
     let mut report = MasterReport::default();
     // A resumed master sends the gait in force at its first tick, not the robot file's.
     if !resumed {
@@ -142,6 +162,21 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
                 tick = k,
                 "resumed: the interrupted evaluation starts again here"
             );
+        }
+        if !resumed && scenario.faults.master.contains(&k) {
+            tracing::error!(tick = k, "the scenario kills the master now");
+            // SAFETY: raise(3) of SIGKILL on this process: the scheduled, real death.
+            unsafe { libc::raise(libc::SIGKILL) };
+        }
+        if let Some(failed) = watch.update(FailedSet(tick.failed)) {
+            publish_topology(&topology, run_id, k, failed)?;
+            topology_log
+                .record(k, failed, robot)
+                .map_err(|e| RecordError::Write {
+                    path: options.run_dir.join("topology.csv"),
+                    message: e.to_string(),
+                })?;
+            master.on_failures(k, failed)?;
         }
         let root = tick.root.position;
         if let Some(record) = master.on_tick(k, [root[0], root[1]], &mut sent)? {

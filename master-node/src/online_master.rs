@@ -6,9 +6,11 @@
 //! and answers with the parameter messages it sends, like the scripted [`crate::Master`].
 
 use crate::optimize::{
-    Candidate, Estimate, FitnessConfig, FitnessConfigError, FitnessEstimator, OnlineAsk,
-    OnlinePowell, OnlinePowellError, PowellEvent, PowellTellError, PushError,
+    Candidate, Estimate, FitnessConfig, FitnessConfigError, FitnessEstimator, Gene, OnlineAsk,
+    OnlinePowell, OnlinePowellError, ParameterSpace, PowellEvent, PowellTellError, PushError,
+    SpaceError, without_modules,
 };
+use protocol::fault::FailedSet;
 use protocol::message::{ParameterMessage, Tick};
 use serde::{Deserialize, Serialize};
 
@@ -65,6 +67,8 @@ pub enum OptimizingMasterError {
     Tell(#[from] PowellTellError),
     #[error(transparent)]
     Position(#[from] PushError),
+    #[error("the damaged robot's parameter space: {0}")]
+    Space(#[from] SpaceError),
 }
 
 /// The gait being evaluated.
@@ -87,6 +91,15 @@ pub struct OptimizingMaster {
     finished: bool,
     /// End the run once Powell has stopped.
     stop_when_finished: bool,
+    /// The asymmetric genes of the robot, to optimise the damaged body after a failure.
+    #[serde(default)]
+    asymmetric: Option<Vec<Gene>>,
+    /// Index of the first evaluation of the current optimisation (after the latest failure).
+    #[serde(default)]
+    segment_start: usize,
+    /// The failed modules the current optimisation is for.
+    #[serde(default)]
+    failed: FailedSet,
 }
 
 impl OptimizingMaster {
@@ -105,7 +118,56 @@ impl OptimizingMaster {
             best: None,
             finished: false,
             stop_when_finished: false,
+            asymmetric: None,
+            segment_start: 0,
+            failed: FailedSet::NONE,
         })
+    }
+
+    /// After a module failure, optimise the asymmetric vector of `genes` (the robot's genes
+    /// without mirror sharing) without the failed modules' genes.
+    pub fn adapting_with(mut self, genes: Vec<Gene>) -> OptimizingMaster {
+        self.asymmetric = Some(genes);
+        self
+    }
+
+    /// Index of the first evaluation of the current optimisation: 0, or the first after the
+    /// latest change of the failed modules.
+    pub fn segment_start(&self) -> usize {
+        self.segment_start
+    }
+
+    /// The failed modules changed to `failed` at tick `tick`: the evaluation under way is
+    /// dropped (it measured another body), and Powell's method starts again on the asymmetric
+    /// vector of the live modules, from the gait in force (the paper's failure experiment). A
+    /// master without asymmetric genes goes on as it was.
+    pub fn adapt(&mut self, tick: Tick, failed: FailedSet) -> Result<(), OptimizingMasterError> {
+        // A master resumed from its checkpoint hears of the same failures again.
+        if failed == self.failed {
+            return Ok(());
+        }
+        self.failed = failed;
+        let Some(genes) = self.asymmetric.clone() else {
+            return Ok(());
+        };
+        let Some(current) = self.current() else {
+            return Ok(());
+        };
+        let removed: Vec<usize> = failed.iter().collect();
+        let space = ParameterSpace::new(without_modules(genes, &removed))?;
+        let gait: Vec<(f64, f64)> = current.gait.iter().map(|g| (g.energy, g.phase)).collect();
+        let config = *self.optimizer.powell().config();
+        self.optimizer = OnlinePowell::new(space, gait, config)?;
+        self.running = None;
+        self.finished = false;
+        self.segment_start = self.records.len();
+        tracing::warn!(
+            tick,
+            failed = removed.len(),
+            parameters = self.optimizer.space().len(),
+            "the body changed: optimising the asymmetric vector from the current gait"
+        );
+        Ok(())
     }
 
     /// Asks to end the run once Powell's method has stopped (see [`Self::wants_stop`]).

@@ -81,7 +81,8 @@ pub fn optimizing_master(scenario: &Scenario) -> Result<MasterLogic, OptimizerSe
     let gait = start_gait(robot, &space, &spec, scenario.file.seed);
     let optimizer = OnlinePowell::new(space, gait, paper_config())?;
     let master = OptimizingMaster::new(optimizer, FitnessConfig::default())?
-        .stop_when_finished(spec.stop_when_converged);
+        .stop_when_finished(spec.stop_when_converged)
+        .adapting_with(genes_from_robot(robot, false));
     Ok(MasterLogic::Optimizing(Box::new(master)))
 }
 
@@ -122,7 +123,9 @@ pub struct OptimizationSummary {
 impl OptimizationSummary {
     /// The summary of the master's state after a run.
     pub fn of(master: &OptimizingMaster) -> Option<OptimizationSummary> {
-        let records = master.records();
+        // After a failure, the optimisation of the damaged body is the one summarised.
+        let start = master.segment_start();
+        let records = master.records().get(start..)?;
         let first = records.first()?;
         let last = records.last()?;
         let optimizer = master.optimizer();
@@ -130,9 +133,13 @@ impl OptimizationSummary {
         Some(OptimizationSummary {
             initial_speed: first.fitness,
             speed_after_powell: speed_after,
-            minutes: last.ended as f64 * protocol::units::TICK / 60.0,
+            minutes: (last.ended - first.started) as f64 * protocol::units::TICK / 60.0,
             fitness_evaluations: records.len(),
-            powell_iterations: master.iterations().len(),
+            powell_iterations: master
+                .iterations()
+                .iter()
+                .filter(|i| i.evaluations > start)
+                .count(),
             converged: master.finished(),
             parameters: optimizer.space().len(),
         })

@@ -5,10 +5,10 @@ use crate::initial::random_initial_state;
 use crate::integrator::Rkf45;
 use crate::oscillator::{Oscillator, OscillatorState};
 use crate::parent::ParentView;
+use protocol::fault::{self, FailedSet};
 use protocol::geometry::HINGE_LIMIT;
 use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
 use protocol::units::{MAX_ENERGY, TAU, TICK};
-use protocol::fault::{self, FailedSet};
 use protocol::{ModuleIndex, Robot, Role};
 use std::sync::Arc;
 
@@ -273,8 +273,9 @@ impl Firmware {
     /// Keeps a parent state if it comes from the coupling source and is not older than the one
     /// held. Returns whether it was kept.
     fn accept_state(&mut self, s: StateMessage) -> bool {
+        // A module hears every ancestor (so that re-routing needs no new connection); it keeps
+        // only its coupling source's states.
         if self.config.coupling_source != Some(s.origin as ModuleIndex) {
-            self.rejected += 1;
             return false;
         }
         if self.parent.is_some_and(|p| p.message.stamp > s.stamp) {

@@ -29,6 +29,9 @@ pub struct CpgNetwork {
     latest_topology: Option<FailedSet>,
     /// The latest state each module sent (what its state service keeps for a new listener).
     latest_state: Vec<Option<StateMessage>>,
+    /// Who hears each module's states: every descendant (each module listens to all its
+    /// ancestors, so that re-routing around a dead one needs no new connection).
+    descendants: Vec<Vec<ModuleIndex>>,
     next_tick: Tick,
 }
 
@@ -44,6 +47,17 @@ const SILENT: Outbound = Outbound {
     state: None,
 };
 
+/// The ancestors of `module` in the docking tree, nearest first.
+pub fn ancestors(robot: &Robot, module: ModuleIndex) -> Vec<ModuleIndex> {
+    let mut out = Vec::new();
+    let mut at = robot.modules.get(module).and_then(|m| m.parent());
+    while let Some(a) = at {
+        out.push(a);
+        at = robot.modules[a].parent();
+    }
+    out
+}
+
 impl CpgNetwork {
     /// The firmware of every module of `robot`, with random initial states from `seed`.
     pub fn new(robot: &Robot, seed: u64) -> CpgNetwork {
@@ -52,6 +66,13 @@ impl CpgNetwork {
             .filter_map(|i| Firmware::for_robot(&robot, i, seed))
             .collect();
         let n = firmwares.len();
+        let descendants = (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter(|&c| ancestors(&robot, c).contains(&i))
+                    .collect()
+            })
+            .collect();
         CpgNetwork {
             robot,
             seed,
@@ -61,6 +82,7 @@ impl CpgNetwork {
             latest_parameters: vec![None; n],
             latest_topology: None,
             latest_state: vec![None; n],
+            descendants,
             firmwares,
             next_tick: 0,
         }
@@ -122,12 +144,11 @@ impl CpgNetwork {
         if let Some(p) = self.latest_parameters[module] {
             inbox.push(Inbound::Parameters(p));
         }
-        // A new process listens to its docking parent first and gets its latest state.
-        if let Some(state) = self.robot.modules[module]
-            .parent()
-            .and_then(|p| self.latest_state[p])
-        {
-            inbox.push(Inbound::State(state));
+        // A new process listens to its ancestors and gets their latest states.
+        for a in ancestors(&self.robot, module) {
+            if let Some(state) = self.latest_state[a] {
+                inbox.push(Inbound::State(state));
+            }
         }
     }
 
@@ -152,8 +173,8 @@ impl CpgNetwork {
         for (i, out) in self.outbound.iter().enumerate() {
             let Some(state) = out.state else { continue };
             self.latest_state[i] = Some(state);
-            for (c, fw) in self.firmwares.iter().enumerate() {
-                if !self.dead[c] && fw.delivery_parent() == Some(i) {
+            for &c in &self.descendants[i] {
+                if !self.dead[c] {
                     self.inboxes[c].push(Inbound::State(state));
                 }
             }

@@ -7,15 +7,16 @@
 //! exactly what the in-process runner delivers.
 
 use crate::firmware::{Firmware, Inbound};
+use crate::network::ancestors;
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, Participant, Rejected, SENDER_MASTER, StateEnvelope,
     TickError, TopologyMessage, answer_kind, decode_parameters,
 };
 use protocol::fault::FailedSet;
-use std::sync::Arc;
 use protocol::message::Tick;
 use protocol::scenario::{Scenario, ScenarioError};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
@@ -79,8 +80,11 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let run_id = options.run_id;
     let mut barrier = Participant::new(&bus, me as u32, run_id, options.silence_timeout)?;
     let state_publisher = bus.state_publisher(me)?;
-    let mut listening = firmware.delivery_parent();
-    let mut state_subscriber = listening.map(|p| bus.state_subscriber(p)).transpose()?;
+    // Every ancestor's states: re-routing around a dead ancestor needs no new connection.
+    let state_subscribers = ancestors(&robot, me)
+        .into_iter()
+        .map(|a| Ok((a, bus.state_subscriber(a)?)))
+        .collect::<Result<Vec<_>, BusError>>()?;
     let parameters = bus.parameter_subscriber()?;
     let topology = bus.topology_subscriber()?;
     let death = scenario.faults.death(me);
@@ -109,10 +113,10 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
             // SAFETY: raise(3) of SIGKILL on this process: the scheduled, real death.
             unsafe { libc::raise(libc::SIGKILL) };
         }
-        if let (Some(sub), Some(parent)) = (&state_subscriber, listening) {
+        for (ancestor, sub) in &state_subscribers {
             while let Ok(Some(sample)) = sub.receive() {
                 let env: StateEnvelope = *sample.payload();
-                match check(&env.header, run_id, parent as u32) {
+                match check(&env.header, run_id, *ancestor as u32) {
                     Ok(()) => pending.push((env.header.tick, Inbound::State(env.state))),
                     Err(why) => reject(why),
                 }
@@ -168,12 +172,6 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                 .map_err(send_error("yamor/state"))?;
         }
         barrier.answer(k, answer_kind::SETPOINT, out.setpoint)?;
-        // Re-routed: listen to the new parent from now on (its service keeps its latest state).
-        if firmware.delivery_parent() != listening {
-            listening = firmware.delivery_parent();
-            state_subscriber = listening.map(|p| bus.state_subscriber(p)).transpose()?;
-            tracing::warn!(tick = k, parent = ?listening, "listening to a new parent");
-        }
         report.ticks += 1;
     }
     report.rejected += firmware.rejected() + barrier.rejected();

@@ -29,8 +29,7 @@ pub use services::{
     AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError,
     ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber, TickListener,
     TickNotifier, TickPublisher, TickSubscriber, TopologyPublisher, TopologySubscriber,
-    decode_parameters, encode_parameters,
-    remove_dead_nodes,
+    decode_parameters, encode_parameters, remove_dead_nodes,
 };
 
 /// Environment variable naming the run's iceoryx2 prefix.

@@ -61,7 +61,11 @@ impl FailedSet {
 
 /// The nearest live ancestor of `module` in the docking tree: whom it listens to (`None` for the
 /// root, or when every ancestor failed).
-pub fn delivery_parent(robot: &Robot, module: ModuleIndex, failed: FailedSet) -> Option<ModuleIndex> {
+pub fn delivery_parent(
+    robot: &Robot,
+    module: ModuleIndex,
+    failed: FailedSet,
+) -> Option<ModuleIndex> {
     let mut at = robot.modules.get(module)?.parent()?;
     loop {
         if !failed.contains(at) {
@@ -72,7 +76,11 @@ pub fn delivery_parent(robot: &Robot, module: ModuleIndex, failed: FailedSet) ->
 }
 
 /// The nearest live ancestor of `module` that runs an oscillator: whose phase it locks to.
-pub fn coupling_source(robot: &Robot, module: ModuleIndex, failed: FailedSet) -> Option<ModuleIndex> {
+pub fn coupling_source(
+    robot: &Robot,
+    module: ModuleIndex,
+    failed: FailedSet,
+) -> Option<ModuleIndex> {
     let mut at = delivery_parent(robot, module, failed)?;
     loop {
         if robot.modules[at].has_oscillator() {

@@ -103,7 +103,10 @@ impl FaultSchedule {
         for (i, k) in spec.kills.iter().enumerate() {
             let at = |what: String| format!("kill #{} ({}): {what}", i + 1, k.module);
             let Some(m) = robot.index_of(&k.module) else {
-                return Err(("faults.kill.module", at("no such module in the robot".into())));
+                return Err((
+                    "faults.kill.module",
+                    at("no such module in the robot".into()),
+                ));
             };
             if robot.modules[m].parent().is_none() {
                 return Err((
@@ -112,7 +115,10 @@ impl FaultSchedule {
                 ));
             }
             if !within(k.time) {
-                return Err(("faults.kill.time", at(format!("{} s is not within the run", k.time))));
+                return Err((
+                    "faults.kill.time",
+                    at(format!("{} s is not within the run", k.time)),
+                ));
             }
             if let Some(r) = k.restart
                 && !(within(r) && r > k.time)
@@ -170,7 +176,11 @@ impl FaultSchedule {
 
     /// The tick at which a new process of `module` rejoins, if it does.
     pub fn restart(&self, module: ModuleIndex) -> Option<Tick> {
-        self.modules.get(module).copied().flatten().and_then(|(_, r)| r)
+        self.modules
+            .get(module)
+            .copied()
+            .flatten()
+            .and_then(|(_, r)| r)
     }
 
     /// Whether `module` is scheduled to be dead at tick `tick`.

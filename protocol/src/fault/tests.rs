@@ -56,8 +56,14 @@ fn set(modules: &[usize]) -> FailedSet {
 fn without_failures_the_routes_are_the_robots() {
     let r = chain();
     for m in 0..r.len() {
-        assert_eq!(delivery_parent(&r, m, FailedSet::NONE), r.modules[m].parent());
-        assert_eq!(coupling_source(&r, m, FailedSet::NONE), r.coupling_source(m));
+        assert_eq!(
+            delivery_parent(&r, m, FailedSet::NONE),
+            r.modules[m].parent()
+        );
+        assert_eq!(
+            coupling_source(&r, m, FailedSet::NONE),
+            r.coupling_source(m)
+        );
     }
 }
 
@@ -100,9 +106,18 @@ fn spec(text: &str) -> FaultsSpec {
 fn the_schedule_names_the_field_of_a_bad_kill() {
     let r = chain();
     let cases = [
-        ("[[kill]]\ntime = 5.0\nmodule = \"zz\"\n", "faults.kill.module"),
-        ("[[kill]]\ntime = 5.0\nmodule = \"root\"\n", "faults.kill.module"),
-        ("[[kill]]\ntime = 50.0\nmodule = \"a\"\n", "faults.kill.time"),
+        (
+            "[[kill]]\ntime = 5.0\nmodule = \"zz\"\n",
+            "faults.kill.module",
+        ),
+        (
+            "[[kill]]\ntime = 5.0\nmodule = \"root\"\n",
+            "faults.kill.module",
+        ),
+        (
+            "[[kill]]\ntime = 50.0\nmodule = \"a\"\n",
+            "faults.kill.time",
+        ),
         (
             "[[kill]]\ntime = 5.0\nmodule = \"a\"\nrestart = 4.0\n",
             "faults.kill.restart",
@@ -114,7 +129,9 @@ fn the_schedule_names_the_field_of_a_bad_kill() {
         let e = FaultSchedule::new(&spec(text), &r, 20.0, 1).expect_err(text);
         assert_eq!(e.0, field, "{text}: {}", e.1);
     }
-    assert!(toml::from_str::<FaultsSpec>("[[kill]]\ntime = 1.0\nmodule = \"a\"\nwhen = 2\n").is_err());
+    assert!(
+        toml::from_str::<FaultsSpec>("[[kill]]\ntime = 1.0\nmodule = \"a\"\nwhen = 2\n").is_err()
+    );
 }
 
 #[test]
