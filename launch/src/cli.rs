@@ -23,6 +23,10 @@ pub enum Command {
     Run(RunArgs),
     /// List live runs and their processes.
     Ps,
+    /// Kill a module's (or the master's) process in a live run: SIGKILL, a real fault.
+    Kill(InjectArgs),
+    /// Start a killed module's (or the master's) process again in a live run.
+    Restart(InjectArgs),
     /// Validate robot and scenario files and say what is wrong with them.
     Check(CheckArgs),
     /// Measure simulation speed: physics alone against the full in-process sim.
@@ -62,6 +66,15 @@ pub struct ScenarioArgs {
     /// Run directory to write; default runs/<robot>-seed<N>-<unix time>.
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// `yamor kill` and `yamor restart`.
+#[derive(Debug, Args)]
+pub struct InjectArgs {
+    /// The run: its directory, its directory's name, or its run id (see `yamor ps`).
+    pub run: String,
+    /// The module id (as in the robot file), or `master`.
+    pub module: String,
 }
 
 /// `yamor check`.

@@ -9,6 +9,8 @@
 
 pub mod bench;
 pub mod cli;
+pub mod fault_report;
+pub mod inject;
 pub mod input;
 pub mod run;
 pub mod run_dir;

@@ -4,7 +4,8 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use launch::bench;
-use launch::cli::{BenchArgs, CheckArgs, Cli, Command, RunArgs, ScenarioArgs, SimArgs};
+use launch::cli::{BenchArgs, CheckArgs, Cli, Command, InjectArgs, RunArgs, ScenarioArgs, SimArgs};
+use launch::inject;
 use launch::input::{self, Overrides};
 use launch::run::run_processes;
 use launch::sim::{run_sim, run_with_master};
@@ -29,6 +30,8 @@ fn main() -> std::process::ExitCode {
         Command::Optimize(args) => optimize(args),
         Command::Run(args) => run(args),
         Command::Ps => ps(),
+        Command::Kill(args) => kill(args),
+        Command::Restart(args) => restart(args),
         Command::Check(args) => check(args),
         Command::Bench(args) => bench_command(args),
     };
@@ -63,6 +66,21 @@ fn progress_bar(what: &str) -> ProgressBar {
 }
 
 fn report(summary: &Summary, out: &Path) {
+    let modules = Robot::load(&out.join("robot.toml")).map_or(0, |r| r.len());
+    match launch::fault_report::write(out, modules) {
+        Ok(Some(f)) => println!(
+            "fault: {} failed at {} s; speed before {:.4} m/s, right after {:.4} m/s{}; {}",
+            f.first_failed,
+            f.first_failure,
+            f.speed_before,
+            f.speed_right_after,
+            f.speed_at_end
+                .map_or(String::new(), |s| format!(", at the end {s:.4} m/s")),
+            f.note
+        ),
+        Ok(None) => {}
+        Err(e) => eprintln!("cannot write faults.toml: {e}"),
+    }
     println!(
         "mean forward speed {:.4} m/s (settled {:.4} m/s, ground-plane {:.4} m/s) over {} s; \
          {:.1}x real time; run directory {}",
@@ -145,6 +163,25 @@ fn ps() -> Result<()> {
     } else {
         print!("{}", PsTable(&runs));
     }
+    Ok(())
+}
+
+fn kill(args: InjectArgs) -> Result<()> {
+    let run = inject::find_run(&args.run)?;
+    let name = inject::process_name(&run, &args.module)?;
+    let pid = inject::kill(&run, &name)?;
+    println!("killed {name} (pid {pid}) of run {}", run.run_dir.display());
+    Ok(())
+}
+
+fn restart(args: InjectArgs) -> Result<()> {
+    let run = inject::find_run(&args.run)?;
+    let name = inject::process_name(&run, &args.module)?;
+    inject::restart(&run, &name, std::time::Duration::from_secs(10))?;
+    println!(
+        "the supervisor starts {name} again in run {}",
+        run.run_dir.display()
+    );
     Ok(())
 }
 

@@ -100,9 +100,12 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let mut begins: Option<Tick> = None;
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
+        // Every first process gets tick 0 (the server waits for all of them); one whose first
+        // tick is later replaces a dead one.
         let start = *begins.get_or_insert_with(|| match death {
-            Some(d) if k >= d => scenario.faults.restart(me).unwrap_or(k),
-            _ => 0,
+            _ if k == 0 => 0,
+            Some(d) if k >= d => scenario.faults.restart(me).unwrap_or(k).max(k),
+            _ => k,
         });
         if start > 0 && k == start {
             firmware = firmware.starting_at(k);

@@ -43,8 +43,8 @@ impl ServerCore {
         self.failed
     }
 
-    /// Module `module` has died: from now on its setpoints are ignored and its servo follows
-    /// `policy` (hold the joint where it is now, or go limp).
+    /// Module `module` has died: from now on its setpoints are ignored and its joint follows
+    /// `policy`: held where it is now (locked, as if the module were rigid), or limp.
     pub fn fail(&mut self, module: usize, policy: DeadServo) {
         if module >= self.row.targets.len() || self.failed.contains(module) {
             return;
@@ -54,6 +54,7 @@ impl ServerCore {
             DeadServo::Hold => {
                 let angle = self.world.joint_angle(module);
                 self.world.set_setpoint(module, angle, 0.0);
+                self.world.set_locked(module, Some(angle));
                 self.row.targets[module] = angle;
             }
             DeadServo::Limp => self.world.set_limp(module, true),
@@ -67,6 +68,7 @@ impl ServerCore {
         if self.failed.contains(module) {
             self.failed.remove(module);
             self.world.set_limp(module, false);
+            self.world.set_locked(module, None);
         }
     }
 

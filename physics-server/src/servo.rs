@@ -61,6 +61,23 @@ pub(crate) fn limp_command(servo: &ServoConfig) -> MotorCommand {
     }
 }
 
+/// Stiffness of a locked joint, N m/rad: 1 N m, more than a servo can give, moves it 2.5 mrad.
+pub(crate) const LOCK_STIFFNESS: f32 = 400.0;
+/// Damping of a locked joint, N m s/rad.
+pub(crate) const LOCK_DAMPING: f32 = 4.0;
+
+/// A locked joint (a failed module set rigid): a stiff, unlimited position motor at `angle` (rad),
+/// which rapier solves implicitly.
+pub(crate) fn locked_command(angle: f64) -> MotorCommand {
+    MotorCommand {
+        position: angle as f32,
+        velocity: 0.0,
+        stiffness: LOCK_STIFFNESS,
+        damping: LOCK_DAMPING,
+        max_torque: f32::MAX,
+    }
+}
+
 /// The drive `u` before the clamp, N m, for a target (rad), target rate (rad/s), joint angle
 /// (rad) and joint rate (rad/s).
 pub(crate) fn drive(servo: &ServoConfig, target: f64, rate: f64, angle: f64, omega: f64) -> f64 {

@@ -4,7 +4,7 @@ use crate::assemble::{Assembly, HingeHandles, assemble};
 use crate::config::WorldConfig;
 use crate::error::BuildError;
 use crate::layout::layout;
-use crate::servo::{Setpoint, limp_command, motor_command};
+use crate::servo::{Setpoint, limp_command, locked_command, motor_command};
 use protocol::pose::Pose;
 use rapier3d::math::{Mat3, Pose3};
 use rapier3d::prelude::*;
@@ -15,6 +15,8 @@ struct Servo {
     handles: HingeHandles,
     setpoint: Setpoint,
     limp: bool,
+    /// Locked at this angle, rad (a failed module "set rigid").
+    locked: Option<f64>,
 }
 
 /// A YaMoR robot in a rapier world with flat ground, stepped one 10 ms tick at a time.
@@ -64,6 +66,7 @@ impl RobotWorld {
                     rate: 0.0,
                 },
                 limp: false,
+                locked: None,
             })
             .collect();
         Ok(RobotWorld {
@@ -97,6 +100,15 @@ impl RobotWorld {
         }
     }
 
+    /// Locks a module's joint at `angle` (rad), as if the module were rigid, or (`None`) gives it
+    /// back to its servo. A failed module "set rigid" (the paper's failure experiment) is locked:
+    /// its joint no longer yields to the loads that the torque-limited servo could not hold.
+    pub fn set_locked(&mut self, module: usize, angle: Option<f64>) {
+        if let Some(servo) = self.servos.get_mut(module) {
+            servo.locked = angle.filter(|a| a.is_finite());
+        }
+    }
+
     /// Steps one tick: [`WorldConfig::steps_per_tick`] rapier steps, each with the motor targets
     /// of its own start time.
     pub fn step_tick(&mut self) {
@@ -107,7 +119,9 @@ impl RobotWorld {
             let elapsed = f64::from(step) * dt;
             for (i, servo) in self.servos.iter().enumerate() {
                 let (angle, omega) = (self.joint_angle(i), self.joint_rate(i));
-                let command = if servo.limp {
+                let command = if let Some(angle) = servo.locked {
+                    locked_command(angle)
+                } else if servo.limp {
                     limp_command(&self.config.servo)
                 } else {
                     let s = servo.setpoint;

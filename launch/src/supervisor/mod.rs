@@ -15,6 +15,7 @@
 //! and registry entry are removed before it returns or unwinds.
 
 mod child;
+mod control;
 pub mod error;
 mod ladder;
 pub mod outcome;
@@ -23,6 +24,7 @@ mod run;
 pub mod spec;
 mod wake;
 
+pub use control::{request_restart, restart_request};
 pub use error::{SpawnError, SuperviseError};
 pub use outcome::{ExitHow, ProcessExit, RunOutcome, SupervisorEvent};
 pub use protocol::bus::BusDomain;

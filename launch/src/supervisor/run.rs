@@ -2,6 +2,7 @@
 //! interrupt arrives, restart crashed participants by their policy, then stop the rest.
 
 use super::child::{self, Running, Sent};
+use super::control;
 use super::error::{SpawnError, SuperviseError};
 use super::outcome::{ProcessExit, RunOutcome, SupervisorEvent};
 use super::registry::{self, LiveProcess, LiveRun};
@@ -225,11 +226,46 @@ impl Fleet<'_> {
                     tracing::warn!(error = %e, "cannot update the run registry");
                 }
             }
+            for name in control::take_restarts(&self.plan.run_dir) {
+                self.restart_on_request(&name);
+            }
             let next = self.due.iter().map(|d| d.1).min();
-            let deadline = next.unwrap_or_else(|| now + Duration::from_secs(3600));
+            let deadline = next.unwrap_or(now + control::POLL).min(now + control::POLL);
             if let Wake::Interrupt(signal) = self.wakers.next(deadline).await {
                 self.interrupt(signal);
             }
+        }
+    }
+
+    /// `yamor restart`: starts participant `name` again if it is not running.
+    fn restart_on_request(&mut self, name: &str) {
+        let Some(index) = self
+            .plan
+            .processes
+            .iter()
+            .position(|p| p.name == name && p.role == Role::Participant)
+        else {
+            tracing::warn!(
+                process = name,
+                "restart requested for an unknown participant"
+            );
+            return;
+        };
+        if self.running.iter().any(|r| r.index == index) {
+            tracing::warn!(process = name, "restart requested, but it is running");
+            return;
+        }
+        tracing::warn!(process = name, "restart requested: starting it again");
+        self.restarts[index] += 1;
+        if let Err(e) = self.start(index) {
+            let error = e.to_string();
+            self.emit(SupervisorEvent::RestartFailed {
+                name: name.to_string(),
+                error,
+            });
+        }
+        if let Err(e) = registry::write(&self.plan.registry, &self.entry) {
+            tracing::warn!(error = %e, "cannot update the run registry");
         }
     }
 

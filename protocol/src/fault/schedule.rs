@@ -26,7 +26,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DeadServo {
-    /// Holds the joint where it was when the module died (the paper's "set rigid").
+    /// Holds the joint where it was when the module died, locked as if the module were rigid
+    /// (the paper's "set rigid").
     #[default]
     Hold,
     /// Exerts no torque: the joint swings freely.
