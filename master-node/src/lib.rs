@@ -7,8 +7,11 @@
 //!   estimator, all as serialisable ask/tell state machines;
 //! - [`OptimizingMaster`] drives them tick by tick: sets a gait, measures the root's speed, tells
 //!   Powell, sets the next gait (not yet wired into the runners);
+//! - [`evolve`] is the offline genetic algorithm over tree genomes (configuration and CPG
+//!   co-evolved), an ask/tell state machine like Powell;
 //! - [`node`] is the master process on the bus.
 
+pub mod evolve;
 mod logic;
 pub mod node;
 mod online_master;
