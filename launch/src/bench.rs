@@ -195,3 +195,79 @@ pub fn bench_processes(
     let _ = std::fs::remove_dir_all(&scratch);
     result
 }
+
+/// Genome evaluations per second of `yamor evolve`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvolveBenchReport {
+    /// Genomes evaluated per measurement (the first generation of the spec's GA).
+    pub genomes: usize,
+    /// Simulated seconds per evaluation.
+    pub evaluation_time: f64,
+    /// Mean phenotype modules of those genomes.
+    pub mean_modules: f64,
+    /// Threads of the parallel measurement.
+    pub threads: usize,
+    /// Evaluations per wall second on one thread.
+    pub single: f64,
+    /// Evaluations per wall second on `threads` threads.
+    pub parallel: f64,
+}
+
+impl std::fmt::Display for EvolveBenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "yamor evolve: {} random genomes ({:.1} modules on average), {} s simulated each:",
+            self.genomes, self.mean_modules, self.evaluation_time
+        )?;
+        writeln!(
+            f,
+            "  evaluations per second, 1 thread     {:8.2}",
+            self.single
+        )?;
+        writeln!(
+            f,
+            "  evaluations per second, {} threads    {:8.2}",
+            self.threads, self.parallel
+        )?;
+        write!(
+            f,
+            "  parallel speed-up                    {:8.2}",
+            self.parallel / self.single
+        )
+    }
+}
+
+/// Evaluates the first generation of `spec`'s GA on one thread and on every core, best of
+/// `repeat`.
+pub fn bench_evolve(spec: &crate::evolve::EvolveSpec, repeat: u32) -> EvolveBenchReport {
+    use master_node::evolve::Evolution;
+    let world = spec.evaluation.physics.world();
+    let assembly = move |r: &Robot| crate::evolve::can_assemble(r, &world);
+    let genomes: Vec<_> = Evolution::new(spec.evolution, &assembly)
+        .map(|e| e.population().iter().map(|i| i.genome.clone()).collect())
+        .unwrap_or_default();
+    let modules: usize = genomes
+        .iter()
+        .filter_map(|g| g.to_robot("bench").ok())
+        .map(|r| r.len())
+        .sum();
+    let threads = spec.thread_count();
+    let measure = |threads: usize| {
+        let mut best = f64::MAX;
+        for _ in 0..repeat.max(1) {
+            let started = Instant::now();
+            crate::evolve::evaluate_all(&genomes, spec, threads, &|| ());
+            best = best.min(started.elapsed().as_secs_f64());
+        }
+        genomes.len() as f64 / best
+    };
+    EvolveBenchReport {
+        genomes: genomes.len(),
+        evaluation_time: spec.evaluation.time,
+        mean_modules: modules as f64 / genomes.len().max(1) as f64,
+        threads,
+        single: measure(1),
+        parallel: measure(threads),
+    }
+}

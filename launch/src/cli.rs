@@ -27,6 +27,27 @@ pub enum Command {
     Check(CheckArgs),
     /// Measure simulation speed: physics alone against the full in-process sim.
     Bench(BenchArgs),
+    /// Co-evolve robots and their gaits with a genetic algorithm (in process, all cores).
+    Evolve(EvolveArgs),
+}
+
+/// `yamor evolve`.
+#[derive(Debug, Args)]
+pub struct EvolveArgs {
+    /// The evolve spec (TOML: [evolution] and [evaluation]).
+    pub spec: PathBuf,
+    /// Run directory to write; default runs/evolve-seed<N>-<unix time>.
+    #[arg(long, conflicts_with = "resume")]
+    pub out: Option<PathBuf>,
+    /// Resume the run in this directory from its checkpoint (the spec may raise generations).
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Evaluation threads (default: the spec's, else all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Stop after this many generations (resume later with --resume).
+    #[arg(long)]
+    pub stop_after: Option<usize>,
 }
 
 /// `yamor sim` and `yamor optimize`.
@@ -87,4 +108,8 @@ pub struct BenchArgs {
     /// Also measure `yamor run` (one process per module) against `yamor sim`.
     #[arg(long)]
     pub processes: bool,
+    /// Measure genome evaluations per second of `yamor evolve` instead (this evolve spec's
+    /// evaluation; random genomes of its GA), on one thread and on all cores.
+    #[arg(long, value_name = "SPEC")]
+    pub evolve: Option<PathBuf>,
 }

@@ -3,13 +3,17 @@
 //! - [`simulation`]: the in-process runner, the lockstep tick protocol of DESIGN.md driving the
 //!   module firmware ([`module_node::CpgNetwork`]), the master and the physics world in one process.
 //! - [`run_dir`]: the run directory every run writes, and its summary.
+//! - [`evolve`]: `yamor evolve`, the genetic algorithm with in-process evaluations;
+//!   [`plot`]: PNG and SVG line plots.
 //! - [`bench`]: the speed measurements behind `yamor bench`.
 //! - [`cli`]: the command line.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
 
 pub mod bench;
 pub mod cli;
+pub mod evolve;
 pub mod input;
+pub mod plot;
 pub mod run;
 pub mod run_dir;
 pub mod sim;

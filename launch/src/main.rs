@@ -4,7 +4,8 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use launch::bench;
-use launch::cli::{BenchArgs, CheckArgs, Cli, Command, RunArgs, ScenarioArgs, SimArgs};
+use launch::cli::{BenchArgs, CheckArgs, Cli, Command, EvolveArgs, RunArgs, ScenarioArgs, SimArgs};
+use launch::evolve::{EvolveOptions, EvolveSpec, run_evolution};
 use launch::input::{self, Overrides};
 use launch::run::run_processes;
 use launch::sim::{run_sim, run_with_master};
@@ -31,6 +32,7 @@ fn main() -> std::process::ExitCode {
         Command::Ps => ps(),
         Command::Check(args) => check(args),
         Command::Bench(args) => bench_command(args),
+        Command::Evolve(args) => evolve(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -198,7 +200,69 @@ fn check(args: CheckArgs) -> Result<()> {
     Ok(())
 }
 
+fn evolve(args: EvolveArgs) -> Result<()> {
+    let mut spec = EvolveSpec::load(&args.spec)?;
+    if let Some(threads) = args.threads {
+        spec.threads = Some(threads);
+    }
+    let (out, resume) = match (args.resume, args.out) {
+        (Some(dir), _) => (dir, true),
+        (None, Some(dir)) => (dir, false),
+        (None, None) => {
+            let now = SystemTime::now()
+                .duration_since(UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs());
+            let dir = format!("evolve-seed{}-{now}", spec.evolution.seed);
+            (PathBuf::from("runs").join(dir), false)
+        }
+    };
+    tracing::info!(
+        population = spec.evolution.population,
+        generations = spec.evolution.generations,
+        threads = spec.thread_count(),
+        out = %out.display(),
+        "evolve"
+    );
+    let progress = ProgressBar::new(0).with_style(
+        ProgressStyle::with_template("{spinner} {msg} {bar:30} {pos}/{len} genomes ({eta} left)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let options = EvolveOptions {
+        resume,
+        stop_after: args.stop_after,
+    };
+    let outcome = run_evolution(&spec, &args.spec, &out, &options, &progress)
+        .with_context(|| format!("yamor evolve {}", args.spec.display()))?;
+    for s in &outcome.history {
+        println!(
+            "generation {:3}: best {:+.4} m/s, mean {:+.4}, worst {:+.4} ({} modules, {} DOF)",
+            s.generation, s.best, s.mean, s.worst, s.best_modules, s.best_dof
+        );
+    }
+    println!(
+        "{} evaluations in {:.1} s ({:.2} per second); best {:.4} m/s; {}; run directory {} \
+         (best.toml, generations.csv, fitness.png)",
+        outcome.evaluations,
+        outcome.wall_seconds,
+        outcome.evaluations as f64 / outcome.wall_seconds.max(1e-9),
+        outcome.best,
+        if outcome.finished {
+            "finished".to_string()
+        } else {
+            format!("stopped: resume with --resume {}", out.display())
+        },
+        out.display()
+    );
+    Ok(())
+}
+
 fn bench_command(args: BenchArgs) -> Result<()> {
+    if let Some(spec_file) = &args.evolve {
+        let spec = EvolveSpec::load(spec_file)?;
+        let report = bench::bench_evolve(&spec, args.repeat);
+        println!("{report}");
+        return Ok(());
+    }
     let robot = Robot::load(&args.robot)?;
     if !(args.seconds.is_finite() && args.seconds > 0.0) {
         bail!("--seconds: {} is not a positive duration", args.seconds);

@@ -31,6 +31,15 @@ pub struct RobotWorld {
 }
 
 impl RobotWorld {
+    /// Checks, without building anything in rapier, that `robot` can be assembled under `config`:
+    /// the checks of [`build`](Self::build) up to the initial pose (angles in range, no two parts
+    /// of different modules interpenetrating). Cheap: the genetic algorithm calls it on every
+    /// offspring.
+    pub fn check_assembly(robot: &protocol::Robot, config: &WorldConfig) -> Result<(), BuildError> {
+        config.validate()?;
+        layout(robot, config.collision_shrink).map(|_| ())
+    }
+
     /// Builds the world: the ground, the robot resting on it in its initial pose (every joint at
     /// its module's initial angle), every servo holding that angle.
     pub fn build(robot: &protocol::Robot, config: &WorldConfig) -> Result<RobotWorld, BuildError> {
