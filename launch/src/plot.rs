@@ -101,6 +101,26 @@ impl Plot {
             mesh.x_labels(0).y_labels(0);
         }
         mesh.draw().map_err(e)?;
+        if !text {
+            // Without tick labels plotters draws no grid: a light 10 x 8 grid and a frame.
+            let grid = RGBColor(225, 225, 225).stroke_width(1);
+            for k in 1..10 {
+                let x = x0 + (x1 - x0) * f64::from(k) / 10.0;
+                chart
+                    .draw_series(LineSeries::new(vec![(x, y0), (x, y1)], grid))
+                    .map_err(e)?;
+            }
+            for k in 1..8 {
+                let y = y0 + (y1 - y0) * f64::from(k) / 8.0;
+                chart
+                    .draw_series(LineSeries::new(vec![(x0, y), (x1, y)], grid))
+                    .map_err(e)?;
+            }
+            let frame = vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)];
+            chart
+                .draw_series(LineSeries::new(frame, BLACK.stroke_width(1)))
+                .map_err(e)?;
+        }
         for &(y, (r, g, b)) in &self.references {
             let style = RGBColor(r, g, b).stroke_width(1);
             chart
