@@ -9,9 +9,12 @@
 //!   Powell, sets the next gait;
 //! - [`setup`] builds the master a scenario asks for; [`records`] writes what it does into the run
 //!   directory, and [`checkpoint`] saves its state after every evaluation so it can resume;
+//! - [`evolve`] is the offline genetic algorithm over tree genomes (configuration and CPG
+//!   co-evolved), an ask/tell state machine like Powell;
 //! - [`node`] is the master process on the bus.
 
 pub mod checkpoint;
+pub mod evolve;
 mod logic;
 pub mod node;
 mod online_master;
