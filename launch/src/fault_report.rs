@@ -2,6 +2,7 @@
 //! the first failure, right after it and at the end of the run (after adaptation), and which
 //! modules were failed at the end. Made from `telemetry.csv` and `faults.csv`, for either runner.
 
+use master_node::setup::OptimizationSummary;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -24,6 +25,10 @@ pub struct FaultReport {
     /// after the failure for the windows not to overlap.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_at_end: Option<f64>,
+    /// With online optimisation: the speed of the best gait for the damaged body (Powell's
+    /// current point after the failure, the mean of its latest evaluations), m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_after_adaptation: Option<f64>,
     /// Modules failed at the end of the run.
     pub failed_at_end: Vec<String>,
     /// Modules still alive at the end.
@@ -115,6 +120,10 @@ pub fn write(dir: &Path, modules: usize) -> Result<Option<FaultReport>, FaultRep
         speed_before: speed(&track, (t - WINDOW).max(0.0), t),
         speed_right_after: speed(&track, t, (t + WINDOW).min(end)),
         speed_at_end: (end - t >= 2.0 * WINDOW).then(|| speed(&track, end - WINDOW, end)),
+        speed_after_adaptation: std::fs::read_to_string(dir.join("optimization.toml"))
+            .ok()
+            .and_then(|text| toml::from_str::<OptimizationSummary>(&text).ok())
+            .map(|o| o.speed_after_powell),
         note: if live <= 1 {
             "every module but the root failed: only the root was left".into()
         } else {

@@ -73,13 +73,15 @@ fn report(summary: &Summary, out: &Path) {
     let modules = Robot::load(&out.join("robot.toml")).map_or(0, |r| r.len());
     match launch::fault_report::write(out, modules) {
         Ok(Some(f)) => println!(
-            "fault: {} failed at {} s; speed before {:.4} m/s, right after {:.4} m/s{}; {}",
+            "fault: {} failed at {} s; speed before {:.4} m/s, right after {:.4} m/s{}{}; {}",
             f.first_failed,
             f.first_failure,
             f.speed_before,
             f.speed_right_after,
             f.speed_at_end
                 .map_or(String::new(), |s| format!(", at the end {s:.4} m/s")),
+            f.speed_after_adaptation
+                .map_or(String::new(), |s| format!(", after adaptation {s:.4} m/s")),
             f.note
         ),
         Ok(None) => {}

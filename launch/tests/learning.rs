@@ -72,3 +72,64 @@ fn from_random_starts_the_11_dof_robot_at_least_doubles_its_speed_within_45_minu
     println!("speed ratio after / before: median {m:.2}, range {low:.2} to {high:.2}");
     assert!(m >= 2.0, "median speed ratio {m:.2}");
 }
+
+/// The paper's third experiment, shortened: the 11-DOF robot walks its gait, the left shoulder's
+/// process dies at 60 s, and the master adapts the gait of the damaged body for 14 minutes.
+#[test]
+fn after_a_limb_module_fails_the_11_dof_robot_regains_speed_by_adapting_its_gait() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let seeds = [1u64, 2, 3];
+    let run = |seed: u64| {
+        let file = repo().join("scenarios/fault-limb.toml");
+        let mut scenario = protocol::scenario::Scenario::load(&file).expect("scenario");
+        scenario.file.seed = seed;
+        scenario.file.duration = 900.0;
+        let scenario = protocol::scenario::Scenario::new(
+            scenario.file,
+            scenario.robot_path,
+            scenario.robot,
+            &file,
+        )
+        .expect("valid");
+        let out = dir.path().join(format!("seed{seed}"));
+        launch::sim::run_sim(&scenario, None, &out, &indicatif::ProgressBar::hidden())
+            .expect("runs");
+        let modules = scenario.robot.len();
+        let report = launch::fault_report::write(&out, modules)
+            .expect("report")
+            .expect("a failure was recorded");
+        (seed, report)
+    };
+    let mut results = Vec::new();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = seeds[..2]
+            .iter()
+            .map(|&seed| s.spawn(move || run(seed)))
+            .collect();
+        results.extend(handles.into_iter().map(|h| h.join().expect("thread")));
+    });
+    results.push(run(seeds[2]));
+    println!("seed  before m/s  right after m/s  after adaptation m/s");
+    let (mut after, mut right_after) = (Vec::new(), Vec::new());
+    for (seed, r) in &results {
+        let adapted = r.speed_after_adaptation.expect("an optimisation ran");
+        println!(
+            "{seed:4}  {:10.4}  {:15.4}  {adapted:20.4}",
+            r.speed_before, r.speed_right_after
+        );
+        assert_eq!(r.first_failed, "shoulder");
+        assert_eq!(r.first_failure, 60.0);
+        assert!(
+            r.speed_right_after < r.speed_before,
+            "the failure slows the robot"
+        );
+        after.push(adapted);
+        right_after.push(r.speed_right_after);
+    }
+    let (a, r) = (median(&mut after), median(&mut right_after));
+    println!("median right after {r:.4} m/s, after adaptation {a:.4} m/s");
+    assert!(
+        a >= 2.0 * r,
+        "adaptation regains speed: {a:.4} vs {r:.4} m/s"
+    );
+}
