@@ -5,14 +5,14 @@
 //! DIR/robot.toml      the resolved robot (the phenotype, mirrors expanded), loadable by yamor sim
 //! DIR/scenario.toml   the resolved scenario (robot = robot.toml), what the processes load
 //! DIR/telemetry.csv   one row per tick, flushed as it is written
+//! DIR/poses.csv       every module part's world pose at the scenario's pose_rate (25 Hz)
 //! DIR/summary.toml    mean speeds and timing, written at the end
 //! ```
 
 use protocol::Robot;
 use protocol::scenario::Scenario;
 use serde::{Deserialize, Serialize};
-use std::fs::{self, File};
-use std::io::BufWriter;
+use std::fs;
 use std::path::{Path, PathBuf};
 
 /// A run directory could not be made or written.
@@ -106,13 +106,6 @@ impl RunDir {
             "scenario.toml",
             &scenario.resolved_file(Path::new("robot.toml")),
         )
-    }
-
-    /// Opens `telemetry.csv` for writing.
-    pub fn telemetry_file(&self) -> Result<BufWriter<File>, RunDirError> {
-        let path = self.path.join("telemetry.csv");
-        let file = File::create(&path).map_err(|source| RunDirError::Io { path, source })?;
-        Ok(BufWriter::new(file))
     }
 
     fn write_toml<T: Serialize>(&self, name: &str, value: &T) -> Result<(), RunDirError> {

@@ -6,8 +6,8 @@ use indicatif::ProgressBar;
 use master_node::MasterLogic;
 use master_node::setup::{OptimizerSetupError, RecordError, Records, master_for};
 use physics_server::BuildError;
+use physics_server::records::{RecordsError, TickRecords};
 use physics_server::summary::{Summary, Track};
-use physics_server::telemetry::TelemetryWriter;
 use protocol::scenario::Scenario;
 use std::path::Path;
 use std::time::Instant;
@@ -25,11 +25,8 @@ pub enum SimError {
     Setup(#[from] OptimizerSetupError),
     #[error(transparent)]
     Records(#[from] RecordError),
-    #[error("cannot write telemetry to {path}: {source}")]
-    Telemetry {
-        path: std::path::PathBuf,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Telemetry(#[from] RecordsError),
 }
 
 /// Runs `scenario` in one process, writing the run directory `out`. Returns the summary.
@@ -69,12 +66,7 @@ pub fn run_with_master(
     })?;
     dir.write_robot(&robot)?;
     dir.write_scenario(scenario)?;
-    let telemetry_path = dir.path().join("telemetry.csv");
-    let io_error = |source| SimError::Telemetry {
-        path: telemetry_path.clone(),
-        source,
-    };
-    let mut writer = TelemetryWriter::new(dir.telemetry_file()?, &robot).map_err(io_error)?;
+    let mut tick_records = TickRecords::create(dir.path(), &robot, scenario.pose_interval())?;
     let mut records = Records::create(&master, dir.path())?;
     let mut sim = Simulation::with_master(robot, &config, master)?;
     let started = Instant::now();
@@ -83,7 +75,7 @@ pub fn run_with_master(
     progress.set_length(ticks);
     for k in 0..ticks {
         let row = sim.step();
-        writer.write(row).map_err(io_error)?;
+        tick_records.write(row)?;
         if k == ticks / 2 {
             half = row.root.position;
         }
@@ -95,7 +87,7 @@ pub fn run_with_master(
         }
     }
     progress.finish_and_clear();
-    writer.finish().map_err(io_error)?;
+    tick_records.finish()?;
     let end = sim.world().root_pose().position;
     let wall = started.elapsed().as_secs_f64();
     let summary = Summary::new(

@@ -1,6 +1,7 @@
 //! One tick of the physics server, shared by the in-process runner and the server process.
 //!
-//! Tick k: [`ServerCore::begin_tick`] records the state at t_k (time, root pose, joint angles);
+//! Tick k: [`ServerCore::begin_tick`] records the state at t_k (time, root pose, joint angles,
+//! the pose of every module part);
 //! every setpoint that arrived for tick k is applied with [`ServerCore::apply`] (a setpoint that
 //! did not arrive leaves the previous one in force, as a lost packet would);
 //! [`ServerCore::finish_tick`] steps 10 ms of physics. The telemetry row then holds the tick's
@@ -61,6 +62,7 @@ impl ServerCore {
         self.row.time = self.tick as f64 * TICK;
         self.row.root = self.world.root_pose();
         self.world.joint_angles(&mut self.row.angles);
+        self.world.part_poses(&mut self.row.parts);
         &self.row
     }
 

@@ -35,6 +35,8 @@ mod core;
 mod error;
 mod layout;
 pub mod node;
+pub mod poses;
+pub mod records;
 mod servo;
 pub mod summary;
 pub mod telemetry;

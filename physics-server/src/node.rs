@@ -9,8 +9,8 @@
 use crate::config::WorldConfig;
 use crate::core::ServerCore;
 use crate::error::BuildError;
+use crate::records::{RecordsError, TickRecords};
 use crate::summary::{Summary, Track};
-use crate::telemetry::TelemetryWriter;
 use protocol::bus::{
     Answer, AnswerListener, AnswerSubscriber, Bus, BusDomain, BusError, Header, SENDER_MASTER,
     SENDER_SERVER, TickMessage, answer_kind,
@@ -18,8 +18,6 @@ use protocol::bus::{
 use protocol::robot::MAX_MODULES;
 use protocol::scenario::{ClockMode, Scenario, ScenarioError};
 use protocol::signals::stop_requested;
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
@@ -27,7 +25,8 @@ use std::time::{Duration, Instant};
 /// How the server process is started.
 #[derive(Debug, Clone)]
 pub struct ServerOptions {
-    /// The run directory, holding `scenario.toml` and `robot.toml`; telemetry and summary go here.
+    /// The run directory, holding `scenario.toml` and `robot.toml`; telemetry, poses and summary
+    /// go here.
     pub run_dir: PathBuf,
     /// The run id every message must carry.
     pub run_id: u64,
@@ -59,10 +58,12 @@ pub enum ServerError {
     Interrupted,
 }
 
-fn record_error(path: &std::path::Path) -> impl Fn(std::io::Error) -> ServerError + '_ {
-    move |e| ServerError::Record {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+impl From<RecordsError> for ServerError {
+    fn from(e: RecordsError) -> ServerError {
+        ServerError::Record {
+            path: e.path,
+            message: e.source.to_string(),
+        }
     }
 }
 
@@ -112,10 +113,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let mut core = ServerCore::new(robot, &WorldConfig::default())?;
     let bus = Bus::open("physics-server", &options.bus, robot.len())?;
     let (tick_pub, tick_notify, answers, listener) = bus.server_ports()?;
-    let telemetry_path = options.run_dir.join("telemetry.csv");
-    let file = File::create(&telemetry_path).map_err(record_error(&telemetry_path))?;
-    let mut writer =
-        TelemetryWriter::new(BufWriter::new(file), robot).map_err(record_error(&telemetry_path))?;
+    let mut records = TickRecords::create(&options.run_dir, robot, scenario.pose_interval())?;
     let mut counters = Counters::default();
 
     // Stopped while waiting for the participants: end the run cleanly with no tick.
@@ -221,9 +219,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                 }
             }
         }
-        writer
-            .write(core.row())
-            .map_err(record_error(&telemetry_path))?;
+        records.write(core.row())?;
         core.finish_tick();
         ran += 1;
         if k == ticks / 2 {
@@ -238,7 +234,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         angles: [0.0; MAX_MODULES],
     };
     publish_tick(&tick_pub, &tick_notify, last)?;
-    writer.finish().map_err(record_error(&telemetry_path))?;
+    records.finish()?;
     let end = core.world().root_pose().position;
     let mut summary = Summary::new(
         &robot.name,

@@ -22,6 +22,9 @@ pub struct TelemetryRow {
     pub x: Vec<f64>,
     /// Oscillator v of each module at the tick's start, rad (0 for rigid relays).
     pub v: Vec<f64>,
+    /// World pose of every part's box centre at the tick's start, two per module (body, lever);
+    /// see [`crate::RobotWorld::part_poses`].
+    pub parts: Vec<Pose>,
 }
 
 impl TelemetryRow {
@@ -36,6 +39,7 @@ impl TelemetryRow {
             angles: vec![0.0; n],
             x: vec![0.0; n],
             v: vec![0.0; n],
+            parts: vec![Pose::default(); 2 * n],
         }
     }
 }

@@ -234,6 +234,18 @@ impl RobotWorld {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// World pose of every part's box centre, axes along the box's edges, into `out`: two per
+    /// module, body then lever, in module order (extra slots are left alone). The boxes are
+    /// `protocol::geometry::part_half_extents` (the collision boxes are that, shrunk by
+    /// [`WorldConfig::collision_shrink`] per side, about the same centre). Docked parts share a
+    /// rigid body, so each part's pose is its rigid body's pose composed with the part's offset in
+    /// it: that is what rapier keeps as the collider's world position.
+    pub fn part_poses(&self, out: &mut [Pose]) {
+        for (slot, (handle, _)) in out.iter_mut().zip(&self.boxes) {
+            *slot = to_pose(self.world.colliders[*handle].position());
+        }
+    }
+
     /// World pose of a module's body part frame (its module frame). `None` out of range.
     pub fn module_pose(&self, module: usize) -> Option<Pose> {
         let h = &self.servos.get(module)?.handles;

@@ -9,12 +9,17 @@ fn telemetry(dir: &std::path::Path) -> String {
     std::fs::read_to_string(dir.join("telemetry.csv")).expect("telemetry.csv")
 }
 
+fn poses(dir: &std::path::Path) -> String {
+    std::fs::read_to_string(dir.join("poses.csv")).expect("poses.csv")
+}
+
 fn summary(dir: &std::path::Path) -> String {
     std::fs::read_to_string(dir.join("summary.toml")).expect("summary.toml")
 }
 
 #[test]
-fn run_and_sim_in_lockstep_give_bit_identical_telemetry_for_the_quadruped_and_the_11_dof_robot() {
+fn run_and_sim_in_lockstep_give_bit_identical_telemetry_and_poses_for_the_quadruped_and_the_11_dof_robot()
+ {
     let mut sandbox = Sandbox::new();
     for robot in ["quadruped", "eleven"] {
         let scenario = sandbox.scenario(
@@ -36,11 +41,20 @@ fn run_and_sim_in_lockstep_give_bit_identical_telemetry_for_the_quadruped_and_th
         let (a, b) = (telemetry(&sim_dir), telemetry(&run_dir));
         assert_eq!(a.lines().count(), 401, "header and 400 ticks");
         assert!(a == b, "{robot}: yamor run and yamor sim differ");
+        // The module poses, every 4th tick (25 Hz): two parts of 7 numbers per module.
+        let (pa, pb) = (poses(&sim_dir), poses(&run_dir));
+        assert_eq!(pa.lines().count(), 101, "header and 100 pose rows");
+        let columns = pa.lines().next().expect("header").split(',').count();
+        let modules = a.lines().next().expect("header").matches(".angle").count();
+        assert_eq!(columns, 1 + 14 * modules);
+        assert!(
+            pa == pb,
+            "{robot}: the poses of yamor run and yamor sim differ"
+        );
         // Every process left its log; no message was refused or late.
         let logs = std::fs::read_dir(run_dir.join("logs"))
             .expect("logs")
             .count();
-        let modules = a.lines().next().expect("header").matches(".angle").count();
         assert_eq!(
             logs,
             modules + 2,

@@ -6,6 +6,7 @@
 //! duration = 30.0                   # simulated seconds
 //! seed = 1
 //! clock = "lockstep"                # or "realtime"
+//! pose_rate = 25.0                  # Hz: module poses recorded to poses.csv every 4th tick
 //!
 //! [[change]]                        # the master sends new parameters at `time`
 //! time = 10.0
@@ -56,6 +57,10 @@ pub struct ScenarioFile {
     /// a participant late, s.
     #[serde(default = "default_deadline")]
     pub deadline: f64,
+    /// How often the pose of every module part is recorded to `poses.csv`, Hz (default 25 Hz,
+    /// every 4th 10 ms tick). Must divide the 100 Hz tick rate: 100, 50, 25, 20, 10, ...
+    #[serde(default = "default_pose_rate")]
+    pub pose_rate: f64,
     /// Parameter changes the master sends during the run.
     #[serde(default, rename = "change", skip_serializing_if = "Vec::is_empty")]
     pub changes: Vec<ChangeSpec>,
@@ -93,6 +98,13 @@ fn yes() -> bool {
 
 fn default_deadline() -> f64 {
     2.0
+}
+
+/// Default pose recording rate, Hz.
+pub const DEFAULT_POSE_RATE: f64 = 25.0;
+
+fn default_pose_rate() -> f64 {
+    DEFAULT_POSE_RATE
 }
 
 /// A scripted parameter change.
@@ -169,6 +181,16 @@ impl Scenario {
                 format!("{} s is not in (0, 600]", file.deadline),
             ));
         }
+        if pose_interval(file.pose_rate).is_none() {
+            return Err(field(
+                "pose_rate",
+                format!(
+                    "{} Hz does not divide the {} Hz tick rate (use 100, 50, 25, 20, 10, ...)",
+                    file.pose_rate,
+                    1.0 / TICK
+                ),
+            ));
+        }
         for (i, c) in file.changes.iter().enumerate() {
             let at = |what: &str| format!("change #{} ({}): {what}", i + 1, c.module);
             if !(c.time.is_finite() && c.time >= 0.0 && c.time < file.duration) {
@@ -216,6 +238,7 @@ impl Scenario {
             seed,
             clock: ClockMode::Lockstep,
             deadline: default_deadline(),
+            pose_rate: default_pose_rate(),
             changes: Vec::new(),
             optimizer: None,
         };
@@ -225,6 +248,11 @@ impl Scenario {
     /// Number of ticks the run lasts.
     pub fn ticks(&self) -> Tick {
         ((self.file.duration / TICK).round() as Tick).max(1)
+    }
+
+    /// Ticks between two pose records (4 at the default 25 Hz).
+    pub fn pose_interval(&self) -> Tick {
+        pose_interval(self.file.pose_rate).unwrap_or(4)
     }
 
     /// The scripted changes as (tick, message), in file order.
@@ -254,6 +282,16 @@ impl Scenario {
             ..self.file.clone()
         }
     }
+}
+
+/// Ticks between pose records for a rate in Hz, if the rate divides the tick rate evenly.
+pub fn pose_interval(rate: f64) -> Option<Tick> {
+    if !(rate.is_finite() && rate > 0.0 && rate <= 1.0 / TICK) {
+        return None;
+    }
+    let ticks = 1.0 / (TICK * rate);
+    let whole = ticks.round();
+    ((ticks - whole).abs() < 1e-9 * whole).then_some(whole as Tick)
 }
 
 #[cfg(test)]

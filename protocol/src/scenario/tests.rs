@@ -56,9 +56,30 @@ fn bad_scenarios_name_the_field() {
             "'change.energy'",
         ),
         ("duration = 1.0\n", "robot"),
+        (
+            "robot = \"bot.toml\"\nduration = 1.0\npose_rate = 30.0\n",
+            "'pose_rate'",
+        ),
+        (
+            "robot = \"bot.toml\"\nduration = 1.0\npose_rate = 0.0\n",
+            "'pose_rate'",
+        ),
     ];
     for (text, needle) in cases {
         let e = load(text).expect_err(text).to_string();
         assert!(e.contains(needle) && e.contains("s.toml"), "{text}: {e}");
     }
+}
+
+#[test]
+fn poses_are_recorded_every_4th_tick_by_default_and_at_any_rate_that_divides_100_hz() {
+    let s = load("robot = \"bot.toml\"\nduration = 1.0\n").expect("valid");
+    assert_eq!(s.file.pose_rate, 25.0);
+    assert_eq!(s.pose_interval(), 4);
+    assert_eq!(pose_interval(100.0), Some(1));
+    assert_eq!(pose_interval(20.0), Some(5));
+    assert_eq!(pose_interval(0.5), Some(200));
+    assert_eq!(pose_interval(30.0), None);
+    assert_eq!(pose_interval(200.0), None);
+    assert_eq!(pose_interval(f64::NAN), None);
 }
