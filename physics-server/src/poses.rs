@@ -108,12 +108,8 @@ mod tests {
             // The lever box centre: half a lever length along the lever's x, turned by the joint.
             let lever = frame.rotate([half * angle.cos(), 0.0, -half * angle.sin()]);
             for (pose, offset) in [(row.parts[2 * m], body), (row.parts[2 * m + 1], lever)] {
-                for k in 0..3 {
-                    let want = frame.position[k] + offset[k];
-                    assert!(
-                        (pose.position[k] - want).abs() < 1e-5,
-                        "module {m}: {pose:?}"
-                    );
+                for ((got, at), off) in pose.position.iter().zip(frame.position).zip(offset) {
+                    assert!((got - (at + off)).abs() < 1e-5, "module {m}: {pose:?}");
                 }
             }
         }
