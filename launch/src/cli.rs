@@ -27,6 +27,71 @@ pub enum Command {
     Check(CheckArgs),
     /// Measure simulation speed: physics alone against the full in-process sim.
     Bench(BenchArgs),
+    /// Render a run: an animated GIF (run.gif) and a strip of snapshots (strip.png, as the
+    /// paper's Fig. 7) from its recorded poses.
+    Render(RenderArgs),
+    /// Write a self-contained HTML page (view.html) that replays a run in 3-D.
+    View(ViewArgs),
+    /// Export a run for other tools: an MCAP file (run.mcap) with telemetry, evaluations, faults
+    /// and the robot as a 3-D scene.
+    Export(ExportArgs),
+}
+
+/// `yamor render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The run directory.
+    pub run_dir: PathBuf,
+    /// First time shown, s (default: the start of the recording).
+    #[arg(long)]
+    pub from: Option<f64>,
+    /// Last time shown, s (default: the end of the recording).
+    #[arg(long)]
+    pub to: Option<f64>,
+    /// Snapshots in the strip, evenly spaced from --from to --to.
+    #[arg(long, default_value_t = 6)]
+    pub frames: usize,
+    /// Frames per second of the GIF (25 = the default pose rate: real time).
+    #[arg(long, default_value_t = 25.0)]
+    pub fps: f64,
+    /// Width of a frame (and of each strip panel), px.
+    #[arg(long, default_value_t = 480)]
+    pub width: u32,
+    /// Height of a frame, px.
+    #[arg(long, default_value_t = 320)]
+    pub height: u32,
+    /// Camera azimuth, degrees (-90: from the robot's right side, its start heading to the right).
+    #[arg(long, default_value_t = -70.0, allow_negative_numbers = true)]
+    pub azimuth: f64,
+    /// Camera elevation, degrees, in (0, 90).
+    #[arg(long, default_value_t = 28.0)]
+    pub elevation: f64,
+    /// Folder for run.gif and strip.png (default: the run directory).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// `yamor view`.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// The run directory.
+    pub run_dir: PathBuf,
+    /// The page to write (default: RUN_DIR/view.html).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// `yamor export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The run directory.
+    pub run_dir: PathBuf,
+    /// Write an MCAP file (the only format so far).
+    #[arg(long, required = true)]
+    pub mcap: bool,
+    /// The file to write (default: RUN_DIR/run.mcap).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// `yamor sim` and `yamor optimize`.

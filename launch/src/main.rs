@@ -4,7 +4,10 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use launch::bench;
-use launch::cli::{BenchArgs, CheckArgs, Cli, Command, RunArgs, ScenarioArgs, SimArgs};
+use launch::cli::{
+    BenchArgs, CheckArgs, Cli, Command, ExportArgs, RenderArgs, RunArgs, ScenarioArgs, SimArgs,
+    ViewArgs,
+};
 use launch::input::{self, Overrides};
 use launch::run::run_processes;
 use launch::sim::{run_sim, run_with_master};
@@ -31,6 +34,9 @@ fn main() -> std::process::ExitCode {
         Command::Ps => ps(),
         Command::Check(args) => check(args),
         Command::Bench(args) => bench_command(args),
+        Command::Render(args) => render(args),
+        Command::View(args) => view(args),
+        Command::Export(args) => export(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -215,5 +221,70 @@ fn bench_command(args: BenchArgs) -> Result<()> {
         let report = bench::bench_processes(&scenario, &args.robot).map_err(anyhow::Error::msg)?;
         println!("{report}");
     }
+    Ok(())
+}
+
+fn render(args: RenderArgs) -> Result<()> {
+    if !(args.elevation > 0.0 && args.elevation < 90.0) {
+        bail!("--elevation: {} degrees is not in (0, 90)", args.elevation);
+    }
+    let request = yamor_viewer::RenderRequest {
+        from: args.from,
+        to: args.to,
+        snapshots: args.frames,
+        fps: args.fps,
+        view: yamor_viewer::View {
+            width: args.width,
+            height: args.height,
+            azimuth: args.azimuth.to_radians(),
+            elevation: args.elevation.to_radians(),
+        },
+        out_dir: args.out,
+    };
+    let bar = progress_bar("render");
+    let rendered = yamor_viewer::render_run(&args.run_dir, &request, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .with_context(|| format!("yamor render {}", args.run_dir.display()))?;
+    bar.finish_and_clear();
+    println!(
+        "{} ({} frames at {} fps); {} (snapshots at {} s)",
+        rendered.gif.display(),
+        rendered.gif_frames,
+        args.fps,
+        rendered.strip.display(),
+        rendered
+            .snapshot_times
+            .iter()
+            .map(|t| format!("{t:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(())
+}
+
+fn view(args: ViewArgs) -> Result<()> {
+    let page = yamor_viewer::write_page(&args.run_dir, args.out.as_deref())
+        .with_context(|| format!("yamor view {}", args.run_dir.display()))?;
+    println!(
+        "{} (open it in a browser; it needs no network)",
+        page.display()
+    );
+    Ok(())
+}
+
+fn export(args: ExportArgs) -> Result<()> {
+    if !args.mcap {
+        bail!("say which format: --mcap");
+    }
+    let (path, counts) = yamor_viewer::write_mcap(&args.run_dir, args.out.as_deref())
+        .with_context(|| format!("yamor export {}", args.run_dir.display()))?;
+    let topics: Vec<String> = counts
+        .messages
+        .iter()
+        .map(|(topic, n)| format!("{topic} {n}"))
+        .collect();
+    println!("{}: {}", path.display(), topics.join(", "));
     Ok(())
 }
