@@ -45,7 +45,7 @@ pub struct RenderArgs {
     /// First time shown, s (default: the start of the recording).
     #[arg(long)]
     pub from: Option<f64>,
-    /// Last time shown, s (default: the end of the recording).
+    /// Last time shown, s (default: the end of the recording, at most 30 s after --from).
     #[arg(long)]
     pub to: Option<f64>,
     /// Snapshots in the strip, evenly spaced from --from to --to.

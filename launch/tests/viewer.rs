@@ -307,10 +307,21 @@ fn the_replay_page_plays_in_headless_chromium_steps_to_a_time_and_draws_the_robo
         .and_then(|f| f.parse().ok())
         .expect("face count");
     assert!(faces >= 12, "{faces} faces drawn for 12 boxes");
-    assert!(
-        dom.contains("evaluation") && dom.contains("root speed"),
-        "readouts"
+    // Beside the picture: the root speed, and the evaluation running at 8 s with its fitness.
+    assert!(dom.contains("root speed "), "speed readout");
+    let running = rows(&dir.join("evaluations.csv"))
+        .into_iter()
+        .map(|r| r.split(',').map(str::to_string).collect::<Vec<_>>())
+        .find(|f| {
+            f[1].parse::<f64>().expect("start") <= 8.0 && 8.0 < f[2].parse::<f64>().expect("end")
+        })
+        .expect("an evaluation runs at 8 s");
+    let fitness: f64 = running[4].parse().expect("fitness");
+    let readout = format!(
+        "evaluation {} (Powell iteration {}): fitness {fitness:.3} m/s",
+        running[0], running[3]
     );
+    assert!(dom.contains(&readout), "no '{readout}' in the page");
 
     let shot = tmp.join("shot.png");
     chromium(

@@ -277,6 +277,10 @@ fn in_process_and_multi_process_optimisation_make_the_same_evaluations() {
         read(&one, "telemetry.csv") == read(&many, "telemetry.csv"),
         "the runs differ"
     );
+    assert!(
+        read(&one, "poses.csv") == read(&many, "poses.csv"),
+        "the poses differ"
+    );
     assert_eq!(
         read(&one, "optimization.toml"),
         read(&many, "optimization.toml")

@@ -32,12 +32,15 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+/// Longest span `yamor render` shows when not told where to stop, s.
+pub const DEFAULT_SPAN: f64 = 30.0;
+
 /// What `yamor render` makes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderRequest {
     /// First time shown, s (default: the recording's start).
     pub from: Option<f64>,
-    /// Last time shown, s (default: the recording's end).
+    /// Last time shown, s (default: the recording's end, at most [`DEFAULT_SPAN`] after `from`).
     pub to: Option<f64>,
     /// Snapshots in the strip.
     pub snapshots: usize,
@@ -84,7 +87,8 @@ pub fn render_run(
 ) -> Result<Rendered, ViewerError> {
     let recording = Recording::load(run_dir)?;
     let (start, end) = recording.span();
-    let (from, to) = (request.from.unwrap_or(start), request.to.unwrap_or(end));
+    let from = request.from.unwrap_or(start);
+    let to = request.to.unwrap_or(end.min(from + DEFAULT_SPAN));
     let view = &request.view;
     if !(16..=4096).contains(&view.width) || !(16..=4096).contains(&view.height) {
         return Err(ViewerError::Request {
