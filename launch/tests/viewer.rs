@@ -323,6 +323,27 @@ fn the_replay_page_plays_in_headless_chromium_steps_to_a_time_and_draws_the_robo
     );
     assert!(dom.contains(&readout), "no '{readout}' in the page");
 
+    // Without a time in the URL it plays: after 2 s of (virtual) time it is about 50 frames on.
+    let played = tmp.join("played.html");
+    let plain = format!("file://{}", page.display());
+    chromium(
+        &plain,
+        &[
+            "--virtual-time-budget=2000".to_string(),
+            "--dump-dom".to_string(),
+        ],
+        &played,
+    );
+    let played = std::fs::read_to_string(&played).expect("dumped DOM");
+    let frame: usize = attribute(&played, "<pre id=\"status\"", "data-frame")
+        .and_then(|f| f.parse().ok())
+        .expect("frame shown");
+    assert!(frame >= 10, "the page played to frame {frame} only");
+    assert_eq!(
+        attribute(&played, "<pre id=\"status\"", "data-errors").as_deref(),
+        Some("0")
+    );
+
     let shot = tmp.join("shot.png");
     chromium(
         &url,

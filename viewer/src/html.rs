@@ -359,7 +359,10 @@ const SCRIPT: &str = r#"'use strict';
   }
   function setPlaying(on) { state.playing = on; playButton.textContent = on ? 'Pause' : 'Play'; state.last = null; }
 
-  function tick(now) {
+  // Playback runs on a 20 ms timer measured with performance.now(), so it also advances under a
+  // headless browser's virtual time.
+  function tick() {
+    var now = window.performance.now();
     if (state.playing && nFrames > 1) {
       if (state.last !== null) {
         state.time += (now - state.last) / 1000 * Number(rateSelect.value);
@@ -369,7 +372,6 @@ const SCRIPT: &str = r#"'use strict';
       var f = frameAt(state.time);
       if (f !== state.frame) setFrame(f);
     }
-    window.requestAnimationFrame(tick);
   }
 
   playButton.addEventListener('click', function () { setPlaying(!state.playing); });
@@ -396,6 +398,6 @@ const SCRIPT: &str = r#"'use strict';
   if (hash.pitch) camera.pitch = Number(hash.pitch) * Math.PI / 180;
   if (hash.t !== undefined) { setPlaying(false); state.time = Number(hash.t); setFrame(frameAt(state.time)); }
   else setFrame(0);
-  window.requestAnimationFrame(tick);
+  window.setInterval(tick, 20);
 })();
 "#;
