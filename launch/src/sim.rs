@@ -10,8 +10,8 @@ use master_node::setup::{OptimizerSetupError, master_for};
 use master_node::topology::TopologyLog;
 use physics_server::BuildError;
 use physics_server::faults::FaultLog;
+use physics_server::records::{RecordsError, TickRecords};
 use physics_server::summary::{Summary, TrackRecorder};
-use physics_server::telemetry::TelemetryWriter;
 use protocol::scenario::Scenario;
 use std::path::Path;
 use std::time::Instant;
@@ -29,11 +29,8 @@ pub enum SimError {
     Setup(#[from] OptimizerSetupError),
     #[error(transparent)]
     Records(#[from] RecordError),
-    #[error("cannot write telemetry to {path}: {source}")]
-    Telemetry {
-        path: std::path::PathBuf,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Telemetry(#[from] RecordsError),
 }
 
 fn fault_error(path: &Path, e: std::io::Error) -> SimError {
@@ -80,12 +77,7 @@ pub fn run_with_master(
     })?;
     dir.write_robot(&robot)?;
     dir.write_scenario(scenario)?;
-    let telemetry_path = dir.path().join("telemetry.csv");
-    let io_error = |source| SimError::Telemetry {
-        path: telemetry_path.clone(),
-        source,
-    };
-    let mut writer = TelemetryWriter::new(dir.telemetry_file()?, &robot).map_err(io_error)?;
+    let mut tick_records = TickRecords::create(dir.path(), &robot, scenario.pose_interval())?;
     let mut records = Records::create(&master, &robot, dir.path())?;
     let mut sim = Simulation::with_master(robot, &config, master)?;
     let started = Instant::now();
@@ -97,7 +89,7 @@ pub fn run_with_master(
     progress.set_length(ticks);
     for k in 0..ticks {
         let row = sim.step();
-        writer.write(row).map_err(io_error)?;
+        tick_records.write(row)?;
         track.push(row.root.position);
         ran += 1;
         for (tick, event) in sim.fault_events() {
@@ -123,7 +115,7 @@ pub fn run_with_master(
         }
     }
     progress.finish_and_clear();
-    writer.finish().map_err(io_error)?;
+    tick_records.finish()?;
     let end = sim.world().root_pose().position;
     let wall = started.elapsed().as_secs_f64();
     let summary = Summary::new(&sim.robot().name, config.seed, ran, track.track(end), wall);

@@ -36,6 +36,8 @@ mod error;
 pub mod faults;
 mod layout;
 pub mod node;
+pub mod poses;
+pub mod records;
 mod servo;
 pub mod summary;
 pub mod telemetry;
