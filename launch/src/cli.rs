@@ -27,6 +27,30 @@ pub enum Command {
     Check(CheckArgs),
     /// Measure simulation speed: physics alone against the full in-process sim.
     Bench(BenchArgs),
+    /// Experiments over many in-process runs.
+    #[command(subcommand)]
+    Experiment(ExperimentCommand),
+}
+
+/// `yamor experiment ...`.
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// Sweep emulated link latency x loss (independent and bursty): phase-lock error, time to
+    /// lock and speed of the robot file's gait; writes results.csv, plots and report.md.
+    LinkSweep(LinkSweepArgs),
+}
+
+/// `yamor experiment link-sweep`.
+#[derive(Debug, Args)]
+pub struct LinkSweepArgs {
+    /// The sweep file (see experiments/link-sweep.toml).
+    pub file: PathBuf,
+    /// Output directory; default runs/link-sweep-<unix time>.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Simulations run in parallel; default the number of cores.
+    #[arg(long)]
+    pub jobs: Option<usize>,
 }
 
 /// `yamor sim` and `yamor optimize`.

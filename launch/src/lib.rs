@@ -4,11 +4,13 @@
 //!   module firmware ([`module_node::CpgNetwork`]), the master and the physics world in one process.
 //! - [`run_dir`]: the run directory every run writes, and its summary.
 //! - [`bench`]: the speed measurements behind `yamor bench`.
+//! - [`experiment`]: `yamor experiment link-sweep`, the CPG under emulated latency and loss.
 //! - [`cli`]: the command line.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
 
 pub mod bench;
 pub mod cli;
+pub mod experiment;
 pub mod input;
 pub mod run;
 pub mod run_dir;

@@ -4,7 +4,9 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use launch::bench;
-use launch::cli::{BenchArgs, CheckArgs, Cli, Command, RunArgs, ScenarioArgs, SimArgs};
+use launch::cli::{
+    BenchArgs, CheckArgs, Cli, Command, ExperimentCommand, RunArgs, ScenarioArgs, SimArgs,
+};
 use launch::input::{self, Overrides};
 use launch::run::run_processes;
 use launch::sim::{run_sim, run_with_master};
@@ -31,6 +33,7 @@ fn main() -> std::process::ExitCode {
         Command::Ps => ps(),
         Command::Check(args) => check(args),
         Command::Bench(args) => bench_command(args),
+        Command::Experiment(ExperimentCommand::LinkSweep(args)) => link_sweep(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -228,5 +231,33 @@ fn bench_command(args: BenchArgs) -> Result<()> {
         let report = bench::bench_processes(&scenario, &args.robot).map_err(anyhow::Error::msg)?;
         println!("{}", bench::OptimizationBenchReport(report));
     }
+    Ok(())
+}
+
+fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
+    let out = args.out.unwrap_or_else(|| {
+        let now = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        PathBuf::from("runs").join(format!("link-sweep-{now}"))
+    });
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    if jobs == 0 {
+        bail!("--jobs: needs at least one");
+    }
+    let progress = ProgressBar::new(0).with_style(
+        ProgressStyle::with_template("{spinner} link sweep {bar:30} {pos}/{len} runs ({eta} left)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let results = launch::experiment::link_sweep(&args.file, &out, jobs, &progress)
+        .with_context(|| format!("yamor experiment link-sweep {}", args.file.display()))?;
+    let runs: usize = results.iter().map(|c| c.runs.len()).sum();
+    println!(
+        "{} cells, {runs} runs; results.csv, report.md and plots in {}",
+        results.len(),
+        out.display()
+    );
     Ok(())
 }

@@ -111,6 +111,12 @@ pub fn run_with_master(
             message,
         })
     })?;
+    sim.broadcast().write(dir.path()).map_err(|message| {
+        SimError::Records(RecordError::Write {
+            path: dir.path().join("broadcast.toml"),
+            message,
+        })
+    })?;
     if let Some(e) = sim.master_error() {
         return Err(SimError::Master(e.to_string()));
     }

@@ -6,14 +6,20 @@
 //!    the master handles tick k and answers with the parameter messages it sends;
 //! 3. the setpoints are applied and 10 ms of physics are stepped.
 //!
-//! Messages sent during tick k are delivered at tick k + 1. The multi-process run follows the same
-//! steps with the same library code, over iceoryx2 instead of [`CpgNetwork`]'s in-memory queues.
+//! Messages sent during tick k are delivered at tick k + 1, plus the emulated link's delay (the
+//! scenario's `[link]` section; [`module_node::ModuleInbox`]). The master's vectors go out through
+//! [`Broadcast`], which sees the acknowledgements the modules gave in the previous tick (as the
+//! master process sees them in the tick message) and resends. The multi-process run follows the
+//! same steps with the same library code, over iceoryx2 instead of [`CpgNetwork`]'s in-memory
+//! queues.
 
+use master_node::broadcast::{Broadcast, BroadcastReport};
 use master_node::{EvaluationRecord, Master, MasterLogic, OptimizingMasterError, ParameterChange};
 use module_node::CpgNetwork;
 use physics_server::telemetry::TelemetryRow;
 use physics_server::{BuildError, RobotWorld, ServerCore, WorldConfig};
 use protocol::Robot;
+use protocol::link::LinkPlan;
 use protocol::message::{ParameterMessage, Tick};
 use protocol::scenario::Scenario;
 use protocol::units::TICK;
@@ -27,6 +33,8 @@ pub struct SimConfig {
     pub world: WorldConfig,
     /// Parameter changes the master sends, at their ticks.
     pub changes: Vec<ParameterChange>,
+    /// Every link's Bluetooth emulation (default: the plain bus).
+    pub links: LinkPlan,
 }
 
 /// A robot, its firmware and its world, advancing one tick at a time.
@@ -35,6 +43,8 @@ pub struct Simulation {
     core: ServerCore,
     cpg: CpgNetwork,
     master: MasterLogic,
+    broadcast: Broadcast,
+    acks: Vec<u64>,
     sent: Vec<ParameterMessage>,
     evaluation: Option<EvaluationRecord>,
     master_error: Option<OptimizingMasterError>,
@@ -51,6 +61,7 @@ impl SimConfig {
                 .into_iter()
                 .map(|(tick, message)| ParameterChange { tick, message })
                 .collect(),
+            links: scenario.links.clone(),
         }
     }
 }
@@ -70,7 +81,9 @@ impl Simulation {
     ) -> Result<Simulation, BuildError> {
         Ok(Simulation {
             core: ServerCore::new(&robot, &config.world)?,
-            cpg: CpgNetwork::new(&robot, config.seed),
+            cpg: CpgNetwork::with_links(&robot, config.seed, &config.links),
+            broadcast: Broadcast::new(&robot, &config.links),
+            acks: vec![0; robot.len()],
             master,
             robot,
             sent: Vec::new(),
@@ -104,6 +117,16 @@ impl Simulation {
         &self.robot
     }
 
+    /// What the master's broadcast did so far (vectors, resends, acknowledgements).
+    pub fn broadcast(&self) -> BroadcastReport {
+        self.broadcast.report()
+    }
+
+    /// The master's parameter vector in force.
+    pub fn vector(&self) -> &[ParameterMessage] {
+        self.broadcast.vector()
+    }
+
     /// The physics world.
     pub fn world(&self) -> &RobotWorld {
         self.core.world()
@@ -129,6 +152,9 @@ impl Simulation {
     pub fn step(&mut self) -> &TelemetryRow {
         let tick = self.core.tick();
         self.core.begin_tick();
+        // What the tick message of this tick carries: the acknowledgements of the last tick.
+        self.acks.clear();
+        self.acks.extend_from_slice(self.core.acks());
         for (i, out) in self.cpg.step().iter().enumerate() {
             self.core.apply(i, &out.setpoint);
         }
@@ -144,8 +170,11 @@ impl Simulation {
                 Err(e) => self.master_error = Some(e),
             }
         }
-        for &p in &self.sent {
-            self.cpg.send_parameters(p);
+        // A master that failed sends nothing more (the master process would have ended).
+        if self.master_error.is_none()
+            && let Some((seq, vector)) = self.broadcast.on_tick(tick, &self.sent, &self.acks)
+        {
+            self.cpg.send_vector(tick, seq, vector);
         }
         self.core.finish_tick();
         self.core.row()

@@ -9,8 +9,11 @@
 //!   Powell, sets the next gait;
 //! - [`setup`] builds the master a scenario asks for; [`records`] writes what it does into the run
 //!   directory, and [`checkpoint`] saves its state after every evaluation so it can resume;
+//! - [`broadcast`] sends the parameter vectors with sequence numbers and resends a vector until
+//!   every live module has acknowledged it;
 //! - [`node`] is the master process on the bus.
 
+pub mod broadcast;
 pub mod checkpoint;
 mod logic;
 pub mod node;

@@ -30,6 +30,7 @@ fn main() -> std::process::ExitCode {
             tracing::info!(
                 ticks = report.ticks,
                 vectors = report.vectors,
+                resends = report.resends,
                 rejected = report.rejected,
                 "master done"
             );

@@ -13,8 +13,11 @@
 //! The master always publishes the whole parameter vector (every module's E and phi), on a
 //! service that keeps the last vector for late joiners: a module that starts late, or restarts,
 //! gets the current parameters at once. It publishes the vector at start and whenever a scripted
-//! change is due, then acknowledges the tick to the physics server.
+//! change is due, and again while a module has not acknowledged it ([`Broadcast`]: the modules'
+//! acknowledgements come in the tick message), then acknowledges the tick to the physics server.
+//! At the end it writes `broadcast.toml` (vectors, resends, acknowledgements).
 
+use crate::broadcast::Broadcast;
 use crate::records::{RecordError, Records};
 use crate::setup::{OptimizerSetupError, master_in};
 use crate::{MasterLogic, OptimizingMasterError};
@@ -63,8 +66,10 @@ pub enum MasterError {
 pub struct MasterReport {
     /// Ticks handled.
     pub ticks: u64,
-    /// Parameter vectors published.
+    /// Parameter vectors published (resends included).
     pub vectors: u64,
+    /// Of those, resends of a vector not acknowledged in time.
+    pub resends: u64,
     /// Messages rejected.
     pub rejected: u64,
 }
@@ -80,9 +85,10 @@ fn publish(
     publisher: &ParameterPublisher,
     run_id: u64,
     tick: Tick,
+    seq: u64,
     vector: &[ParameterMessage],
 ) -> Result<(), BusError> {
-    let bytes = encode_parameters(vector)?;
+    let bytes = encode_parameters(seq, vector)?;
     let mut sample = publisher
         .loan_slice_uninit(bytes.len())
         .map_err(send_error("yamor/parameters"))?;
@@ -108,26 +114,17 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
     } else {
         Records::create(&master, robot, &options.run_dir)?
     };
-    let mut vector: Vec<ParameterMessage> = robot
-        .modules
-        .iter()
-        .enumerate()
-        .map(|(i, m)| ParameterMessage {
-            module: i as u32,
-            energy: m.energy,
-            phase: m.phase,
-        })
-        .collect();
+    // Sequence numbers, acknowledgements and resends: the same code as the in-process runner.
+    let mut broadcast = if resumed {
+        Broadcast::resumed(robot, &scenario.links)
+    } else {
+        Broadcast::new(robot, &scenario.links)
+    };
     let bus = Bus::open("master", &options.bus, robot.len())?;
     let run_id = options.run_id;
     let mut barrier = Participant::new(&bus, SENDER_MASTER, run_id, options.silence_timeout)?;
     let parameters = bus.parameter_publisher()?;
     let mut report = MasterReport::default();
-    // A resumed master sends the gait in force at its first tick, not the robot file's.
-    if !resumed {
-        publish(&parameters, run_id, 0, &vector)?;
-        report.vectors += 1;
-    }
     let mut sent = Vec::new();
     let mut first = true;
     while let Some(tick) = barrier.next_tick(stop)? {
@@ -147,20 +144,24 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
         if let Some(record) = master.on_tick(k, [root[0], root[1]], &mut sent)? {
             records.evaluated(&master, &record)?;
         }
-        if !sent.is_empty() {
-            for p in &sent {
-                if let Some(slot) = vector.get_mut(p.module_index()) {
-                    *slot = *p;
-                }
-            }
-            publish(&parameters, run_id, k, &vector)?;
+        let modules = (tick.modules as usize).min(tick.acks.len());
+        if let Some((seq, vector)) = broadcast.on_tick(k, &sent, &tick.acks[..modules]) {
+            publish(&parameters, run_id, k, seq, vector)?;
             report.vectors += 1;
-            tracing::info!(tick = k, changes = sent.len(), "parameters sent");
+            tracing::info!(tick = k, seq, changes = sent.len(), "parameters sent");
         }
         barrier.acknowledge(k, master.wants_stop())?;
         report.ticks += 1;
     }
     report.rejected = barrier.rejected();
+    report.resends = broadcast.resends();
     records.finish(&master)?;
+    broadcast
+        .report()
+        .write(&options.run_dir)
+        .map_err(|message| RecordError::Write {
+            path: options.run_dir.join("broadcast.toml"),
+            message,
+        })?;
     Ok(report)
 }

@@ -180,6 +180,7 @@ impl Firmware {
                     x: 0.0,
                     v: 0.0,
                     parent_age,
+                    master_seq: 0,
                 },
                 state: relay,
             },
@@ -198,6 +199,7 @@ impl Firmware {
                         x,
                         v,
                         parent_age,
+                        master_seq: 0,
                     },
                     state: Some(StateMessage {
                         origin: self.config.index as u32,

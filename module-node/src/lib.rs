@@ -7,9 +7,12 @@
 //! - [`Firmware`]: the per-tick state machine. It sees only "tick k and the messages delivered to
 //!   me" and returns "the messages I send and my servo setpoint", so the in-process runner and the
 //!   module process drive exactly the same code.
+//! - [`ModuleInbox`]: what reaches a module through its emulated Bluetooth links, released at
+//!   its delivery tick; both runners feed the firmware through it.
 
 mod coupling;
 mod firmware;
+mod inbox;
 mod initial;
 mod integrator;
 mod network;
@@ -19,6 +22,7 @@ mod parent;
 
 pub use coupling::Coupling;
 pub use firmware::{Firmware, FirmwareConfig, Inbound, Outbound, ParameterRejected};
+pub use inbox::{LinkCounts, LinkedQueue, MasterMessage, ModuleInbox};
 pub use initial::random_initial_state;
 pub use integrator::{Rkf45, StepStats};
 pub use network::CpgNetwork;

@@ -1,17 +1,18 @@
 //! The module-node process: one module's [`Firmware`] on the iceoryx2 bus.
 //!
 //! Each tick the module blocks on the tick event (no busy spin), takes the tick, hands the
-//! firmware every message sent during earlier ticks (parent states, parameter vectors), and
-//! answers with its state to its children and its setpoint to the physics server. Messages are
-//! held back until the tick after the one they were sent in, so the multi-process run delivers
-//! exactly what the in-process runner delivers.
+//! firmware every message due (parent states, parameter vectors), and answers with its state to
+//! its children and its setpoint to the physics server. Messages go through the same
+//! [`ModuleInbox`] as in the in-process runner (emulated links, released no earlier than the tick
+//! after the one they were sent in), so the multi-process run delivers exactly what the
+//! in-process runner delivers.
 
-use crate::firmware::{Firmware, FirmwareConfig, Inbound};
+use crate::firmware::{Firmware, FirmwareConfig};
+use crate::inbox::{MasterMessage, ModuleInbox};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, Participant, Rejected, SENDER_MASTER, StateEnvelope,
     TickError, answer_kind, decode_parameters,
 };
-use protocol::message::Tick;
 use protocol::scenario::{Scenario, ScenarioError};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -78,8 +79,9 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let parameters = bus.parameter_subscriber()?;
 
     let mut report = ModuleReport::default();
-    let mut pending: Vec<(Tick, Inbound)> = Vec::new();
-    let mut inbox: Vec<Inbound> = Vec::new();
+    // The same delivery rule as the in-process runner: each message through its emulated link,
+    // released at its delivery tick (never before the tick after the one it was sent in).
+    let mut inbox = ModuleInbox::new(robot, me, &scenario.links);
     let mut reject = |why: Rejected| {
         report.rejected += 1;
         tracing::warn!(%why, "message rejected");
@@ -90,7 +92,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
             while let Ok(Some(sample)) = sub.receive() {
                 let env: StateEnvelope = *sample.payload();
                 match check(&env.header, run_id, parent as u32) {
-                    Ok(()) => pending.push((env.header.tick, Inbound::State(env.state))),
+                    Ok(()) => inbox.state(env.header.tick, env.state),
                     Err(why) => reject(why),
                 }
             }
@@ -102,26 +104,20 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                 continue;
             }
             match decode_parameters(sample.payload()) {
-                Some(vector) => pending.extend(
-                    vector
-                        .into_iter()
-                        .filter(|p| p.module_index() == me)
-                        .map(|p| (header.tick, Inbound::Parameters(p))),
+                Some((seq, vector)) => inbox.master(
+                    header.tick,
+                    MasterMessage {
+                        seq,
+                        parameters: vector
+                            .into_iter()
+                            .filter(|p| p.module_index() == me)
+                            .collect(),
+                    },
                 ),
                 None => reject(Rejected::Malformed("parameter vector")),
             }
         }
-        // Deliver what was sent during earlier ticks; keep the rest for later.
-        inbox.clear();
-        pending.retain(|(sent, message)| {
-            if *sent < k {
-                inbox.push(*message);
-                false
-            } else {
-                true
-            }
-        });
-        let out = firmware.step(k, &inbox);
+        let out = inbox.step(&mut firmware, k);
         if let Some(state) = out.state {
             let env = StateEnvelope {
                 header: Header::new(me as u32, run_id, k),

@@ -19,6 +19,7 @@ pub struct ServerCore {
     world: RobotWorld,
     row: TelemetryRow,
     tick: Tick,
+    acks: Vec<u64>,
 }
 
 impl ServerCore {
@@ -32,6 +33,7 @@ impl ServerCore {
             world: RobotWorld::build(robot, config)?,
             row,
             tick: 0,
+            acks: vec![0; robot.len()],
         })
     }
 
@@ -74,6 +76,14 @@ impl ServerCore {
         self.row.targets[module] = setpoint.target;
         self.row.x[module] = setpoint.x;
         self.row.v[module] = setpoint.v;
+        self.row.parent_age[module] = setpoint.parent_age;
+        self.acks[module] = setpoint.master_seq;
+    }
+
+    /// The newest master sequence number each module reported in the last setpoint applied (0:
+    /// none): the acknowledgements the next tick message carries to the master.
+    pub fn acks(&self) -> &[u64] {
+        &self.acks
     }
 
     /// Ends the tick: steps 10 ms of physics.

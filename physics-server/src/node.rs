@@ -168,8 +168,10 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             modules: roll.modules as u32,
             root: row.root,
             angles: [0.0; MAX_MODULES],
+            acks: [0; MAX_MODULES],
         };
         message.angles[..roll.modules].copy_from_slice(&row.angles);
+        message.acks[..roll.modules].copy_from_slice(core.acks());
         publish_tick(&tick_pub, &tick_notify, message)?;
         let wait_until = tick_start + if realtime { tick_length } else { deadline };
         answered.iter_mut().for_each(|a| *a = false);
@@ -242,6 +244,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         modules: roll.modules as u32,
         root: core.world().root_pose(),
         angles: [0.0; MAX_MODULES],
+        acks: [0; MAX_MODULES],
     };
     publish_tick(&tick_pub, &tick_notify, last)?;
     writer.finish().map_err(record_error(&telemetry_path))?;

@@ -22,6 +22,9 @@ pub struct TelemetryRow {
     pub x: Vec<f64>,
     /// Oscillator v of each module at the tick's start, rad (0 for rigid relays).
     pub v: Vec<f64>,
+    /// Age of the parent state each module used this tick, ticks (u32::MAX: none yet, or no
+    /// parent).
+    pub parent_age: Vec<u32>,
 }
 
 impl TelemetryRow {
@@ -36,6 +39,7 @@ impl TelemetryRow {
             angles: vec![0.0; n],
             x: vec![0.0; n],
             v: vec![0.0; n],
+            parent_age: vec![u32::MAX; n],
         }
     }
 }
@@ -44,11 +48,14 @@ impl TelemetryRow {
 const FLUSH_EVERY: u64 = 10;
 
 /// Writes telemetry rows as CSV: `t`, the root position and orientation, then per module
-/// `<id>.target` and `<id>.angle`, then per oscillating module `<id>.x` and `<id>.v`.
+/// `<id>.target` and `<id>.angle`, then per oscillating module `<id>.x` and `<id>.v`, then per
+/// module with a parent `<id>.parent_age`: the age of the parent state it used, in ticks (empty
+/// until it has received one).
 /// Numbers are written in Rust's shortest round-trip form, so equal files mean bit-equal runs.
 pub struct TelemetryWriter<W: Write> {
     out: W,
     oscillators: Vec<usize>,
+    children: Vec<usize>,
     line: String,
     rows: u64,
 }
@@ -66,10 +73,17 @@ impl<W: Write> TelemetryWriter<W> {
         for &i in &oscillators {
             header.push_str(&format!(",{id}.x,{id}.v", id = robot.modules[i].id));
         }
+        let children: Vec<usize> = (0..robot.len())
+            .filter(|&i| robot.modules[i].parent().is_some())
+            .collect();
+        for &i in &children {
+            header.push_str(&format!(",{}.parent_age", robot.modules[i].id));
+        }
         writeln!(out, "{header}")?;
         Ok(TelemetryWriter {
             out,
             oscillators,
+            children,
             line: String::new(),
             rows: 0,
         })
@@ -92,6 +106,14 @@ impl<W: Write> TelemetryWriter<W> {
         }
         for &i in &self.oscillators {
             let _ = write!(self.line, ",{},{}", row.x[i], row.v[i]);
+        }
+        for &i in &self.children {
+            match row.parent_age[i] {
+                u32::MAX => self.line.push(','),
+                age => {
+                    let _ = write!(self.line, ",{age}");
+                }
+            }
         }
         self.line.push('\n');
         self.out.write_all(self.line.as_bytes())?;

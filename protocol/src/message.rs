@@ -41,6 +41,9 @@ pub struct SetpointMessage {
     pub v: f64,
     /// Age of the parent state the module used, ticks (u32::MAX: none received yet or no parent).
     pub parent_age: u32,
+    /// Sequence number of the newest master message the module has applied (0: none yet): its
+    /// acknowledgement, which the physics server relays to the master in the next tick message.
+    pub master_seq: u64,
 }
 
 /// New CPG parameters for one module, from the master. They take effect without a reset.

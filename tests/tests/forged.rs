@@ -26,6 +26,7 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
         x: 9.0,
         v: 9.0,
         parent_age: 0,
+        master_seq: 0,
     };
     let mut sent = 0u64;
     let until = Instant::now() + Duration::from_secs(2);

@@ -40,6 +40,7 @@ const IDLE: SetpointMessage = SetpointMessage {
     x: 0.0,
     v: 0.0,
     parent_age: u32::MAX,
+    master_seq: 0,
 };
 
 impl Participant {

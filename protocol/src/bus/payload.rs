@@ -7,7 +7,7 @@ use crate::robot::MAX_MODULES;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of the bus protocol; a message of another version is rejected.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Sender id of the physics server.
 pub const SENDER_SERVER: u32 = u32::MAX;
@@ -84,6 +84,9 @@ pub struct TickMessage {
     pub root: Pose,
     /// Joint angles at the tick's start, rad.
     pub angles: [f64; MAX_MODULES],
+    /// The newest master message sequence each module reported as applied in its answer to the
+    /// previous tick (0: none yet): the master's acknowledgements.
+    pub acks: [u64; MAX_MODULES],
 }
 
 /// A module's state to its children, or a rigid module relaying its parent's.

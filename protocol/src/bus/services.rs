@@ -89,8 +89,9 @@ fn remove_dead_nodes_in(config: &Config) -> Result<Vec<String>, BusError> {
     Ok(dead)
 }
 
-/// Largest encoded parameter vector, bytes: postcard of `MAX_MODULES` entries with margin.
-const MAX_PARAMETER_BYTES: usize = crate::robot::MAX_MODULES * 32 + 16;
+/// Largest encoded parameter vector, bytes: postcard of its sequence number and `MAX_MODULES`
+/// entries, with margin.
+const MAX_PARAMETER_BYTES: usize = crate::robot::MAX_MODULES * 32 + 32;
 
 /// One process's connection to the run's bus.
 pub struct Bus {
@@ -360,15 +361,15 @@ pub fn state_service(module: usize) -> String {
     format!("yamor/state/{module}")
 }
 
-/// Encodes a parameter vector for the parameter service.
-pub fn encode_parameters(parameters: &[ParameterMessage]) -> Result<Vec<u8>, BusError> {
-    postcard::to_allocvec(parameters).map_err(|e| BusError::Send {
+/// Encodes a parameter vector with its sequence number for the parameter service.
+pub fn encode_parameters(seq: u64, parameters: &[ParameterMessage]) -> Result<Vec<u8>, BusError> {
+    postcard::to_allocvec(&(seq, parameters)).map_err(|e| BusError::Send {
         service: PARAMETERS.into(),
         message: e.to_string(),
     })
 }
 
-/// Decodes a parameter vector; `None` when the bytes are not one.
-pub fn decode_parameters(bytes: &[u8]) -> Option<Vec<ParameterMessage>> {
+/// Decodes a parameter vector and its sequence number; `None` when the bytes are not one.
+pub fn decode_parameters(bytes: &[u8]) -> Option<(u64, Vec<ParameterMessage>)> {
     postcard::from_bytes(bytes).ok()
 }

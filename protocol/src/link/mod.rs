@@ -18,8 +18,10 @@
 //! Delays are counted in ticks on top of the bus's own one tick: a message sent during tick k with
 //! delay d ticks is delivered at tick k + 1 + d. With every parameter zero a link is the plain bus.
 
+mod plan;
 mod spec;
 
+pub use plan::{Endpoint, LinkPlan};
 pub use spec::{GilbertElliott, LinkError, LinkSpec};
 
 use crate::units::TICK;

@@ -1,5 +1,5 @@
 //! Scenarios: what a run is (a robot, a duration, a seed, a clock mode, scripted parameter
-//! changes). Later work adds faults, links and the optimiser.
+//! changes), its optimiser and its Bluetooth link emulation (`[link]`, see [`LinkSection`]).
 //!
 //! ```toml
 //! robot = "../robots/eleven.toml"   # relative to this file
@@ -15,9 +15,12 @@
 //! ```
 
 mod error;
+mod link;
 
 pub use error::ScenarioError;
+pub use link::{LinkOverride, LinkSection, LinkSectionError};
 
+use crate::link::LinkPlan;
 use crate::message::{ParameterMessage, Tick};
 use crate::robot::Robot;
 use crate::units::{MAX_ENERGY, TICK};
@@ -62,6 +65,9 @@ pub struct ScenarioFile {
     /// Online optimisation: the master runs Powell's method for the whole run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimizer: Option<OptimizerSpec>,
+    /// Bluetooth emulation of the links (absent: the plain bus).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link: Option<LinkSection>,
 }
 
 /// Where the optimisation starts.
@@ -122,6 +128,8 @@ pub struct Scenario {
     pub robot_path: PathBuf,
     /// The resolved robot.
     pub robot: Robot,
+    /// Every directed link's emulation, seeded from the scenario's seed.
+    pub links: LinkPlan,
 }
 
 impl Scenario {
@@ -200,10 +208,17 @@ impl Scenario {
                 "scripted changes and an [optimizer] section exclude each other".into(),
             ));
         }
+        let links = match &file.link {
+            None => LinkPlan::plain(file.seed),
+            Some(section) => section
+                .plan(&robot, file.seed)
+                .map_err(|e| field(e.field, e.problem))?,
+        };
         Ok(Scenario {
             file,
             robot_path,
             robot,
+            links,
         })
     }
 
@@ -222,6 +237,7 @@ impl Scenario {
             deadline: default_deadline(),
             changes: Vec::new(),
             optimizer: None,
+            link: None,
         };
         Scenario::new(file, robot_path.clone(), robot, &robot_path)
     }

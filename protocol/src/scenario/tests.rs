@@ -62,3 +62,86 @@ fn bad_scenarios_name_the_field() {
         assert!(e.contains(needle) && e.contains("s.toml"), "{text}: {e}");
     }
 }
+
+const LINKED: &str = "robot = \"bot.toml\"\nduration = 1.0\nseed = 9\n[link]\nlatency = 20.0\n\
+                      loss = 0.1\nburst = { p = 0.02, r = 0.25 }\n[[link.override]]\n\
+                      from = \"master\"\nto = \"b\"\nloss = 0.5\n[[link.override]]\n\
+                      from = \"a\"\nto = \"b\"\nlatency = 100.0\n";
+
+#[test]
+fn a_link_section_gives_every_directed_link_its_defaults_or_its_override() {
+    use crate::link::{Endpoint, GilbertElliott, LinkSpec};
+    let s = load(LINKED).expect("valid");
+    let (a, b) = (Endpoint::Module(0), Endpoint::Module(1));
+    let burst = Some(GilbertElliott {
+        p: 0.02,
+        r: 0.25,
+        loss_good: 0.0,
+        loss_bad: 1.0,
+    });
+    let default = LinkSpec {
+        latency: 20.0,
+        loss: 0.1,
+        burst,
+        ..LinkSpec::default()
+    };
+    assert_eq!(s.links.run_seed, 9);
+    assert_eq!(s.links.spec(Endpoint::Master, a), default);
+    assert_eq!(s.links.spec(b, Endpoint::Master), default);
+    assert_eq!(
+        s.links.spec(Endpoint::Master, b),
+        LinkSpec {
+            loss: 0.5,
+            ..default
+        }
+    );
+    assert_eq!(
+        s.links.spec(a, b),
+        LinkSpec {
+            latency: 100.0,
+            ..default
+        }
+    );
+    assert!(
+        load("robot = \"bot.toml\"\nduration = 1.0\n")
+            .expect("valid")
+            .links
+            .is_plain()
+    );
+}
+
+#[test]
+fn bad_link_sections_name_the_field_and_the_override() {
+    let base = "robot = \"bot.toml\"\nduration = 1.0\n";
+    let cases = [
+        ("[link]\nlos = 0.1\n", "los"),
+        ("[link]\nloss = 1.5\n", "'link.loss'"),
+        ("[link]\nlatency = -3.0\n", "'link.latency'"),
+        ("[link]\nburst = { p = 0.1, r = 0.0 }\n", "'link.burst'"),
+        (
+            "[[link.override]]\nfrom = \"zz\"\nto = \"b\"\n",
+            "override #1 (zz -> b): field 'from'",
+        ),
+        (
+            "[[link.override]]\nfrom = \"b\"\nto = \"a\"\n",
+            "no messages travel",
+        ),
+        (
+            "[[link.override]]\nfrom = \"master\"\nto = \"a\"\nreorder = 2.0\n",
+            "field 'reorder'",
+        ),
+        (
+            "[[link.override]]\nfrom = \"a\"\nto = \"b\"\n[[link.override]]\nfrom = \"a\"\nto = \"b\"\n",
+            "override #2",
+        ),
+        (
+            "[[link.override]]\nfrom = \"a\"\nto = \"b\"\nspeed = 1.0\n",
+            "speed",
+        ),
+    ];
+    for (section, needle) in cases {
+        let text = format!("{base}{section}");
+        let e = load(&text).expect_err(&text).to_string();
+        assert!(e.contains(needle) && e.contains("s.toml"), "{text}: {e}");
+    }
+}

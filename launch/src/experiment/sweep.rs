@@ -1,0 +1,397 @@
+//! The link sweep: a grid of latency x loss, independent and bursty, several seeds per cell, each
+//! an in-process simulation of the robot file's gait, run in parallel.
+//!
+//! ```toml
+//! robot = "../robots/snake.toml"  # relative to the sweep file
+//! duration = 30.0                 # simulated s per run
+//! seeds = [1, 2, 3]               # random initial states (and link streams) per cell
+//! latency = [0.0, 50.0, 100.0, 200.0]  # ms, on every link
+//! loss = [0.0, 0.1, 0.3, 0.5]     # long-run loss rate per message
+//! jitter = 0.0                    # ms, mean of the exponential latency tail (every cell)
+//! variants = ["independent", "bursty"]
+//! burst_length = 4.0              # bursty: mean burst length, messages
+//! lock_threshold = 0.1            # rad: locked once every child's error stays below it
+//! window = 10.0                   # s: the phase error is averaged over the run's last window
+//! ```
+//!
+//! The bursty variant has the same long-run loss as the independent one, from a Gilbert-Elliott
+//! chain that loses every message in the bad state: r = 1 / burst_length and
+//! p = loss * r / (1 - loss).
+
+use super::metrics::PhaseLock;
+use crate::simulation::{SimConfig, Simulation};
+use indicatif::ProgressBar;
+use physics_server::summary::{Summary, TrackRecorder};
+use protocol::Robot;
+use protocol::link::{GilbertElliott, LinkPlan, LinkSpec};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How the loss of a cell is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Variant {
+    /// Every message lost independently.
+    Independent,
+    /// Losses in bursts (Gilbert-Elliott), the same long-run rate.
+    Bursty,
+}
+
+impl Variant {
+    /// Its name in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Independent => "independent",
+            Variant::Bursty => "bursty",
+        }
+    }
+}
+
+/// A sweep file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// The robot file, relative to the sweep file.
+    pub robot: PathBuf,
+    /// Simulated duration of each run, s.
+    pub duration: f64,
+    /// Seeds per cell.
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<u64>,
+    /// Latencies, ms.
+    pub latency: Vec<f64>,
+    /// Loss rates, in [0, 1).
+    pub loss: Vec<f64>,
+    /// Mean of the exponential latency tail, ms.
+    #[serde(default)]
+    pub jitter: f64,
+    /// Loss models.
+    #[serde(default = "default_variants")]
+    pub variants: Vec<Variant>,
+    /// Mean burst length of the bursty variant, messages (>= 1).
+    #[serde(default = "default_burst")]
+    pub burst_length: f64,
+    /// Locked once every child's |phase error| stays below this, rad.
+    #[serde(default = "default_threshold")]
+    pub lock_threshold: f64,
+    /// The phase error is averaged over the last `window` s of each run.
+    #[serde(default = "default_window")]
+    pub window: f64,
+}
+
+fn default_seeds() -> Vec<u64> {
+    vec![1, 2, 3]
+}
+fn default_variants() -> Vec<Variant> {
+    vec![Variant::Independent, Variant::Bursty]
+}
+fn default_burst() -> f64 {
+    4.0
+}
+fn default_threshold() -> f64 {
+    0.1
+}
+fn default_window() -> f64 {
+    10.0
+}
+
+/// A sweep could not be loaded or run.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error("{}: cannot read: {message}", file.display())]
+    Read { file: PathBuf, message: String },
+    #[error("{}: not a valid sweep file: {message}", file.display())]
+    Syntax { file: PathBuf, message: String },
+    #[error("{}: field 'robot': {source}", file.display())]
+    Robot {
+        file: PathBuf,
+        source: Box<protocol::RobotError>,
+    },
+    #[error("{}: field '{field}': {problem}", file.display())]
+    Field {
+        file: PathBuf,
+        field: &'static str,
+        problem: String,
+    },
+    #[error("cannot build the robot's world: {0}")]
+    Build(#[from] physics_server::BuildError),
+    #[error("cannot write {}: {message}", path.display())]
+    Write { path: PathBuf, message: String },
+}
+
+/// One cell of the grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// Loss model.
+    pub variant: Variant,
+    /// Latency, ms.
+    pub latency: f64,
+    /// Long-run loss rate.
+    pub loss: f64,
+    /// Every link's spec.
+    pub spec: LinkSpec,
+}
+
+/// A validated sweep with its robot.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// The file as written.
+    pub file: SweepFile,
+    /// The robot.
+    pub robot: Robot,
+    /// Every cell, variant by variant, loss by loss, latency by latency.
+    pub cells: Vec<Cell>,
+}
+
+impl Sweep {
+    /// Loads and validates a sweep file.
+    pub fn load(path: &Path) -> Result<Sweep, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SweepError::Read {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let file: SweepFile = toml::from_str(&text).map_err(|e| SweepError::Syntax {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let robot_path = path.parent().unwrap_or(Path::new(".")).join(&file.robot);
+        let robot = Robot::load(&robot_path).map_err(|e| SweepError::Robot {
+            file: path.to_path_buf(),
+            source: Box::new(e),
+        })?;
+        Sweep::new(file, robot, path)
+    }
+
+    /// Validates a sweep for a loaded robot; `path` names the file in errors.
+    pub fn new(file: SweepFile, robot: Robot, path: &Path) -> Result<Sweep, SweepError> {
+        let field = |field: &'static str, problem: String| SweepError::Field {
+            file: path.to_path_buf(),
+            field,
+            problem,
+        };
+        let max = protocol::scenario::MAX_DURATION;
+        if !(file.duration.is_finite() && file.duration > 0.0 && file.duration <= max) {
+            return Err(field(
+                "duration",
+                format!("{} s is not in (0, {max}]", file.duration),
+            ));
+        }
+        if file.seeds.is_empty() {
+            return Err(field("seeds", "needs at least one seed".into()));
+        }
+        if file.latency.is_empty() || file.loss.is_empty() || file.variants.is_empty() {
+            let which = if file.latency.is_empty() {
+                "latency"
+            } else if file.loss.is_empty() {
+                "loss"
+            } else {
+                "variants"
+            };
+            return Err(field(which, "needs at least one value".into()));
+        }
+        if let Some(l) = file.loss.iter().find(|l| !(0.0..1.0).contains(*l)) {
+            return Err(field("loss", format!("{l} is not a loss rate in [0, 1)")));
+        }
+        if !(file.burst_length.is_finite() && file.burst_length >= 1.0) {
+            return Err(field(
+                "burst_length",
+                format!("{} is not a length >= 1 message", file.burst_length),
+            ));
+        }
+        if !(file.lock_threshold.is_finite() && file.lock_threshold > 0.0) {
+            return Err(field(
+                "lock_threshold",
+                format!("{} rad is not positive", file.lock_threshold),
+            ));
+        }
+        if !(file.window.is_finite() && file.window > 0.0 && file.window <= file.duration) {
+            return Err(field(
+                "window",
+                format!("{} s is not in (0, duration]", file.window),
+            ));
+        }
+        let mut cells = Vec::new();
+        for &variant in &file.variants {
+            for &loss in &file.loss {
+                for &latency in &file.latency {
+                    let spec = cell_spec(variant, latency, file.jitter, loss, file.burst_length);
+                    spec.validate().map_err(|e| {
+                        let name = match e.field {
+                            "latency" => "latency",
+                            "jitter" => "jitter",
+                            _ => "loss",
+                        };
+                        field(name, e.to_string())
+                    })?;
+                    cells.push(Cell {
+                        variant,
+                        latency,
+                        loss,
+                        spec,
+                    });
+                }
+            }
+        }
+        Ok(Sweep { file, robot, cells })
+    }
+}
+
+/// The link spec of a cell.
+pub fn cell_spec(variant: Variant, latency: f64, jitter: f64, loss: f64, burst: f64) -> LinkSpec {
+    let base = LinkSpec {
+        latency,
+        jitter,
+        ..LinkSpec::default()
+    };
+    match variant {
+        Variant::Independent => LinkSpec { loss, ..base },
+        Variant::Bursty if loss > 0.0 => {
+            let r = 1.0 / burst;
+            LinkSpec {
+                burst: Some(GilbertElliott {
+                    p: (loss * r / (1.0 - loss)).min(1.0),
+                    r,
+                    loss_good: 0.0,
+                    loss_bad: 1.0,
+                }),
+                ..base
+            }
+        }
+        Variant::Bursty => base,
+    }
+}
+
+/// What one run (one cell, one seed) measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunResult {
+    /// Index of the cell.
+    pub cell: usize,
+    /// The seed.
+    pub seed: u64,
+    /// Mean |phase-lock error| over the children and the last window, rad.
+    pub phase_error: f64,
+    /// Largest |phase-lock error| over the last window, rad.
+    pub worst_error: f64,
+    /// Time to lock, s (`None`: not locked at the end).
+    pub lock_time: Option<f64>,
+    /// Forward speed over the second half of the run, m/s.
+    pub speed: f64,
+    /// Fraction of the state messages lost on the robot's links.
+    pub state_loss: f64,
+    /// Parameter vectors the master had to resend.
+    pub resends: u64,
+}
+
+/// One cell's runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellResult {
+    /// The cell.
+    pub cell: Cell,
+    /// Its runs, by seed.
+    pub runs: Vec<RunResult>,
+}
+
+impl CellResult {
+    /// Mean of `f` over the runs.
+    pub fn mean(&self, f: impl Fn(&RunResult) -> f64) -> f64 {
+        self.runs.iter().map(f).sum::<f64>() / self.runs.len().max(1) as f64
+    }
+
+    /// Mean time to lock over the runs that locked, s, and how many did.
+    pub fn lock(&self) -> (Option<f64>, usize) {
+        let locked: Vec<f64> = self.runs.iter().filter_map(|r| r.lock_time).collect();
+        let n = locked.len();
+        ((n > 0).then(|| locked.iter().sum::<f64>() / n as f64), n)
+    }
+}
+
+/// Runs one cell with one seed.
+pub fn run_one(sweep: &Sweep, cell: usize, seed: u64) -> Result<RunResult, SweepError> {
+    let c = sweep.cells[cell];
+    let config = SimConfig {
+        seed,
+        links: LinkPlan::uniform(c.spec, seed),
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::new(sweep.robot.clone(), &config)?;
+    let ticks = ((sweep.file.duration / protocol::units::TICK).round() as u64).max(1);
+    let mut lock = PhaseLock::new(&sweep.robot);
+    let mut track = TrackRecorder::default();
+    for _ in 0..ticks {
+        let row = sim.step();
+        lock.push(row);
+        track.push(row.root.position);
+    }
+    let end = sim.world().root_pose().position;
+    let summary = Summary::new(&sweep.robot.name, seed, ticks, track.track(end), 0.0);
+    let (sent, lost) = sim
+        .cpg()
+        .inboxes()
+        .iter()
+        .filter_map(|i| i.state_counts())
+        .fold((0, 0), |(s, l), c| (s + c.sent, l + c.lost));
+    Ok(RunResult {
+        cell,
+        seed,
+        phase_error: lock.error(sweep.file.window),
+        worst_error: lock.worst_error(sweep.file.window),
+        lock_time: lock.lock_time(sweep.file.lock_threshold),
+        speed: summary.settled_forward_speed,
+        state_loss: if sent > 0 {
+            lost as f64 / sent as f64
+        } else {
+            0.0
+        },
+        resends: sim.broadcast().resends,
+    })
+}
+
+/// Runs every cell with every seed on `jobs` threads (a shared work queue); `progress` counts
+/// the runs. Results come back by cell, runs by seed, whatever order they finished in.
+pub fn run_sweep(
+    sweep: &Sweep,
+    jobs: usize,
+    progress: &ProgressBar,
+) -> Result<Vec<CellResult>, SweepError> {
+    let work: Vec<(usize, u64)> = (0..sweep.cells.len())
+        .flat_map(|c| sweep.file.seeds.iter().map(move |&s| (c, s)))
+        .collect();
+    progress.set_length(work.len() as u64);
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<RunResult, SweepError>>>> =
+        Mutex::new((0..work.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, work.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&(cell, seed)) = work.get(i) else {
+                        break;
+                    };
+                    let result = run_one(sweep, cell, seed);
+                    if let Ok(mut all) = results.lock() {
+                        all[i] = Some(result);
+                    }
+                    progress.inc(1);
+                }
+            });
+        }
+    });
+    progress.finish_and_clear();
+    let all = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    let mut cells: Vec<CellResult> = sweep
+        .cells
+        .iter()
+        .map(|&cell| CellResult {
+            cell,
+            runs: Vec::new(),
+        })
+        .collect();
+    for result in all.into_iter().flatten() {
+        let run = result?;
+        cells[run.cell].runs.push(run);
+    }
+    Ok(cells)
+}

@@ -1,0 +1,258 @@
+//! What reaches one module, through its emulated links: the one delivery rule both runners use.
+//!
+//! A message sent during tick k on a link whose [`Link`] draws delay d is delivered at tick
+//! k + 1 + d (d = 0 on the plain bus); a lost message never is. The receiver draws each message's
+//! fate when it takes the message in, in the order the link carries them (one sender per link, so
+//! the order is the same whether the message came through [`crate::CpgNetwork`]'s in-memory bus
+//! or iceoryx2). At tick k the messages due are released in a fixed order (by due tick, then sent
+//! tick, then arrival on their link), so `yamor sim` and `yamor run` hand the firmware the same
+//! inbox, bit for bit.
+//!
+//! Master messages carry a sequence number: the module applies a vector only if it is newer than
+//! the last one applied (a duplicate, a resend or an overtaken vector is dropped) and reports the
+//! newest sequence applied in its setpoint ([`SetpointMessage::master_seq`]), which is the
+//! master's acknowledgement.
+//!
+//! [`SetpointMessage::master_seq`]: protocol::message::SetpointMessage::master_seq
+
+use crate::firmware::{Firmware, Inbound, Outbound};
+use protocol::link::{Endpoint, Fate, Link, LinkPlan};
+use protocol::message::{ParameterMessage, StateMessage, Tick};
+use protocol::{ModuleIndex, Robot};
+
+/// A message on its way, due at a tick.
+#[derive(Debug, Clone)]
+struct InFlight<T> {
+    due: Tick,
+    sent: Tick,
+    order: u64,
+    message: T,
+}
+
+/// Counts of one link's messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LinkCounts {
+    /// Messages taken in.
+    pub sent: u64,
+    /// Of those, lost.
+    pub lost: u64,
+    /// Extra copies delivered.
+    pub duplicated: u64,
+}
+
+/// One directed link's messages in flight to the receiver.
+#[derive(Debug, Clone)]
+pub struct LinkedQueue<T> {
+    link: Link,
+    pending: Vec<InFlight<T>>,
+    order: u64,
+    counts: LinkCounts,
+}
+
+impl<T: Clone> LinkedQueue<T> {
+    /// An empty queue behind `link`.
+    pub fn new(link: Link) -> LinkedQueue<T> {
+        LinkedQueue {
+            link,
+            pending: Vec::new(),
+            order: 0,
+            counts: LinkCounts::default(),
+        }
+    }
+
+    /// Takes in a message sent during tick `sent`: draws its fate and keeps it (and its
+    /// duplicate) until due.
+    pub fn push(&mut self, sent: Tick, message: T) {
+        self.counts.sent += 1;
+        match self.link.transmit() {
+            Fate::Lost => self.counts.lost += 1,
+            Fate::Delivered { delay, duplicate } => {
+                if let Some(extra) = duplicate {
+                    self.counts.duplicated += 1;
+                    self.hold(sent, sent + 1 + extra, message.clone());
+                }
+                self.hold(sent, sent + 1 + delay, message);
+            }
+        }
+    }
+
+    fn hold(&mut self, sent: Tick, due: Tick, message: T) {
+        self.pending.push(InFlight {
+            due,
+            sent,
+            order: self.order,
+            message,
+        });
+        self.order += 1;
+    }
+
+    /// Moves every message due at or before `tick` into `out`, in delivery order.
+    pub fn release(&mut self, tick: Tick, out: &mut Vec<T>) {
+        if !self.pending.iter().any(|m| m.due <= tick) {
+            return;
+        }
+        let mut due: Vec<InFlight<T>> = Vec::new();
+        let mut i = 0;
+        while i < self.pending.len() {
+            if self.pending[i].due <= tick {
+                due.push(self.pending.swap_remove(i));
+            } else {
+                i += 1;
+            }
+        }
+        due.sort_by_key(|m| (m.due, m.sent, m.order));
+        out.extend(due.into_iter().map(|m| m.message));
+    }
+
+    /// Messages still in flight.
+    pub fn in_flight(&self) -> usize {
+        self.pending.len()
+    }
+
+    /// What happened to the messages so far.
+    pub fn counts(&self) -> LinkCounts {
+        self.counts
+    }
+}
+
+/// A message from the master, as one module receives it: its sequence number and the entries
+/// for this module. (The sequence numbers are shared by every kind of master message, so a
+/// later kind, such as a topology update, can ride on the same acknowledgement.)
+#[derive(Debug, Clone, PartialEq)]
+pub struct MasterMessage {
+    /// Sequence number, > 0, increasing with every new vector (a resend keeps its number).
+    pub seq: u64,
+    /// The vector's entries addressed to this module.
+    pub parameters: Vec<ParameterMessage>,
+}
+
+/// Everything on its way to one module: its parent's states and the master's messages, each
+/// behind its emulated link.
+#[derive(Debug, Clone)]
+pub struct ModuleInbox {
+    states: Option<LinkedQueue<StateMessage>>,
+    master: LinkedQueue<MasterMessage>,
+    applied: u64,
+    states_due: Vec<StateMessage>,
+    master_due: Vec<MasterMessage>,
+    inbox: Vec<Inbound>,
+}
+
+impl ModuleInbox {
+    /// The inbox of module `me` of `robot`, its links from `plan`: parent -> me and master -> me.
+    pub fn new(robot: &Robot, me: ModuleIndex, plan: &LinkPlan) -> ModuleInbox {
+        let parent = robot.modules.get(me).and_then(|m| m.parent());
+        ModuleInbox {
+            states: parent
+                .map(|p| LinkedQueue::new(plan.link(Endpoint::Module(p), Endpoint::Module(me)))),
+            master: LinkedQueue::new(plan.link(Endpoint::Master, Endpoint::Module(me))),
+            applied: 0,
+            states_due: Vec::new(),
+            master_due: Vec::new(),
+            inbox: Vec::new(),
+        }
+    }
+
+    /// Takes in a state the parent sent during tick `sent` (ignored for the root).
+    pub fn state(&mut self, sent: Tick, state: StateMessage) {
+        if let Some(q) = &mut self.states {
+            q.push(sent, state);
+        }
+    }
+
+    /// Takes in a master message sent during tick `sent`.
+    pub fn master(&mut self, sent: Tick, message: MasterMessage) {
+        self.master.push(sent, message);
+    }
+
+    /// The newest master sequence applied (0: none yet).
+    pub fn applied(&self) -> u64 {
+        self.applied
+    }
+
+    /// The parent link's counts (none for the root).
+    pub fn state_counts(&self) -> Option<LinkCounts> {
+        self.states.as_ref().map(LinkedQueue::counts)
+    }
+
+    /// The master link's counts.
+    pub fn master_counts(&self) -> LinkCounts {
+        self.master.counts()
+    }
+
+    /// Runs tick `tick` of `firmware` with the messages due: the states, then the newest master
+    /// vectors in order; the setpoint carries the acknowledgement.
+    pub fn step(&mut self, firmware: &mut Firmware, tick: Tick) -> Outbound {
+        self.inbox.clear();
+        if let Some(q) = &mut self.states {
+            self.states_due.clear();
+            q.release(tick, &mut self.states_due);
+            self.inbox
+                .extend(self.states_due.iter().copied().map(Inbound::State));
+        }
+        self.master_due.clear();
+        self.master.release(tick, &mut self.master_due);
+        for m in &self.master_due {
+            if m.seq > self.applied {
+                self.applied = m.seq;
+                self.inbox
+                    .extend(m.parameters.iter().copied().map(Inbound::Parameters));
+            }
+        }
+        let mut out = firmware.step(tick, &self.inbox);
+        out.setpoint.master_seq = self.applied;
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use protocol::link::LinkSpec;
+
+    fn queue(spec: LinkSpec) -> LinkedQueue<u64> {
+        LinkedQueue::new(Link::new(spec, 11))
+    }
+
+    #[test]
+    fn on_the_plain_bus_a_message_arrives_one_tick_after_it_was_sent() {
+        let mut q = queue(LinkSpec::default());
+        q.push(4, 40);
+        let mut out = Vec::new();
+        q.release(4, &mut out);
+        assert!(out.is_empty());
+        q.release(5, &mut out);
+        assert_eq!(out, [40]);
+        assert_eq!(q.in_flight(), 0);
+    }
+
+    #[test]
+    fn a_fixed_latency_of_thirty_ms_delays_every_message_by_three_ticks() {
+        let mut q = queue(LinkSpec {
+            latency: 30.0,
+            ..LinkSpec::default()
+        });
+        let mut out = Vec::new();
+        for k in 0..20 {
+            q.push(k, k);
+            q.release(k, &mut out);
+        }
+        // Sent at k, due at k + 4: by tick 19 the messages of ticks 0..=15 arrived, in order.
+        assert_eq!(out, (0..16).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn a_link_that_loses_everything_delivers_nothing() {
+        let mut q = queue(LinkSpec {
+            loss: 1.0,
+            ..LinkSpec::default()
+        });
+        let mut out = Vec::new();
+        for k in 0..100 {
+            q.push(k, k);
+            q.release(k + 1, &mut out);
+        }
+        assert!(out.is_empty());
+        assert_eq!(q.counts().lost, 100);
+    }
+}

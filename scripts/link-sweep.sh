@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The link sweep: latency 0-200 ms x loss 0-50 %, independent and bursty, 3 seeds per cell,
+# in-process simulations on every core. Writes results.csv, report.md and PNG/SVG heatmaps.
+#   scripts/link-sweep.sh [SWEEP.toml] [OUT]     (default experiments/link-sweep.toml)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+sweep="${1:-experiments/link-sweep.toml}"
+out="${2:-runs/link-sweep-$(date +%s)}"
+cargo build --release --bin yamor
+./target/release/yamor experiment link-sweep "$sweep" --out "$out"
+echo "report: $out/report.md"

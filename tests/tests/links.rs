@@ -1,0 +1,45 @@
+//! `yamor run` with emulated Bluetooth links against `yamor sim`: the same draws, the same
+//! deliveries, the same resends, bit for bit.
+
+use std::time::Duration;
+use yamor_tests::{Sandbox, text};
+
+const LONG: Duration = Duration::from_secs(240);
+
+#[test]
+fn yamor_run_and_yamor_sim_with_lossy_late_bursty_links_give_bit_identical_telemetry() {
+    let mut sandbox = Sandbox::new();
+    let scenario = sandbox.scenario(
+        "links",
+        "eleven",
+        "duration = 3.0\nseed = 7\n\
+         [[change]]\ntime = 0.5\nmodule = \"elbow\"\nenergy = 0.2\nphase = 1.0\n\
+         [[change]]\ntime = 1.5\nmodule = \"elbow\"\nenergy = 0.5\nphase = 2.0\n\
+         [link]\nlatency = 30.0\njitter = 10.0\nloss = 0.2\nduplicate = 0.05\nreorder = 0.05\n\
+         burst = { p = 0.05, r = 0.3 }\n\
+         [[link.override]]\nfrom = \"master\"\nto = \"elbow\"\nloss = 0.6\n",
+    );
+    let s = scenario.to_str().expect("utf-8");
+    let (sim_dir, run_dir) = (sandbox.path("sim"), sandbox.path("run"));
+    let sim = sandbox.yamor(&["sim", s, "--out", sim_dir.to_str().expect("utf-8")], LONG);
+    assert!(sim.status.success(), "{}", text(&sim));
+    let run = sandbox.yamor(&["run", s, "--out", run_dir.to_str().expect("utf-8")], LONG);
+    assert!(run.status.success(), "{}", text(&run));
+    let read = |dir: &std::path::Path, name: &str| {
+        std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
+    let (a, b) = (
+        read(&sim_dir, "telemetry.csv"),
+        read(&run_dir, "telemetry.csv"),
+    );
+    assert_eq!(a.lines().count(), 301, "header and 300 ticks");
+    assert!(
+        a.lines()
+            .next()
+            .is_some_and(|h| h.contains("elbow.parent_age"))
+    );
+    assert!(a == b, "yamor run and yamor sim differ with links on");
+    let broadcast = read(&sim_dir, "broadcast.toml");
+    assert_eq!(broadcast, read(&run_dir, "broadcast.toml"));
+    assert!(!broadcast.contains("resends = 0\n"), "{broadcast}");
+}
