@@ -71,7 +71,7 @@ fn with_thirty_percent_independent_loss_the_cpg_of_the_11_dof_robot_still_locks(
     let error = lock.error(5.0);
     let worst = lock.worst_error(5.0);
     println!(
-        "30 % loss: mean phase error {error:.4} rad, worst {worst:.4} rad over the last 5 s, \
+        "30 % loss: mean phase error {error:.2e} rad, worst {worst:.2e} rad over the last 5 s, \
          locked after {:?} s",
         lock.lock_time(0.1)
     );
@@ -79,14 +79,13 @@ fn with_thirty_percent_independent_loss_the_cpg_of_the_11_dof_robot_still_locks(
     assert!(error < 0.01, "mean phase error {error} rad");
     assert!(worst < 0.05, "worst phase error {worst} rad");
     assert!(lock.lock_time(0.1).is_some_and(|t| t < 15.0));
-    let lost: f64 = sim
+    let (sent, lost) = sim
         .cpg()
         .inboxes()
         .iter()
         .filter_map(|i| i.state_counts())
-        .map(|c| c.lost as f64 / c.sent as f64)
-        .sum::<f64>()
-        / 10.0;
+        .fold((0, 0), |(s, l), c| (s + c.sent, l + c.lost));
+    let lost = lost as f64 / sent as f64;
     assert!((lost - 0.3).abs() < 0.02, "measured state loss {lost}");
 }
 
@@ -144,23 +143,23 @@ fn parent_states_200_ms_old_are_extrapolated_along_the_limit_cycle_and_the_cpg_l
     let last: Vec<&str> = csv.lines().last().expect("row").split(',').collect();
     assert_eq!(last[col], "21", "sent at k, delivered at k + 1 + 20 ticks");
     let error = lock.error(5.0);
-    println!("200 ms latency: mean phase error {error:.4} rad");
+    println!("200 ms latency: mean phase error {error:.2e} rad");
     assert!(error < 0.02, "mean phase error {error} rad");
 }
 
 #[test]
 fn master_vectors_arrive_despite_half_of_them_being_lost_and_the_resends_are_counted() {
-    let overrides: String = ["head", "s1", "s2", "s3", "s4", "s5"]
+    let overrides: String = ["head", "s1", "s2", "s3", "s4", "tail"]
         .iter()
         .map(|m| format!("[[link.override]]\nfrom = \"master\"\nto = \"{m}\"\nloss = 0.5\n"))
         .collect();
     let changes: String = (0..8)
         .map(|i| {
             format!(
-                "[[change]]\ntime = {}\nmodule = \"s{}\"\nenergy = 0.{}\nphase = {}.5\n",
+                "[[change]]\ntime = {}\nmodule = \"s{}\"\nenergy = {}\nphase = {}.5\n",
                 0.5 + f64::from(i) * 0.5,
-                1 + i % 5,
-                1 + i,
+                1 + i % 4,
+                0.1 + 0.08 * f64::from(i),
                 i % 6
             )
         })
