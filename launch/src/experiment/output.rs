@@ -110,6 +110,9 @@ pub fn table(sweep: &Sweep, results: &[CellResult], variant: Variant, metric: &M
                 Some((v, c)) if metric.name == "lock_time" => {
                     let _ = write!(t, " {v:.2} ({}/{}) |", c.lock().1, c.runs.len());
                 }
+                Some((v, _)) if metric.name == "phase_error" => {
+                    let _ = write!(t, " {v:.1e} |");
+                }
                 Some((v, _)) => {
                     let _ = write!(t, " {v:.3} |");
                 }

@@ -76,7 +76,13 @@ fn draw<DB: DrawingBackend>(
                     ))
                     .map_err(e)?;
                 if text {
-                    let label = value.map_or("never".to_string(), |v| format!("{v:.3}"));
+                    let label = value.map_or("never".to_string(), |v| {
+                        if metric.name == "phase_error" {
+                            format!("{v:.1e}")
+                        } else {
+                            format!("{v:.3}")
+                        }
+                    });
                     let ink = if value.is_some_and(|v| (v - lo) / span > 0.6) {
                         BLACK
                     } else {
