@@ -75,7 +75,7 @@ fn with_thirty_percent_independent_loss_the_cpg_of_the_11_dof_robot_still_locks(
          locked after {:?} s",
         lock.lock_time(0.1)
     );
-    // Measured: mean 0.0003 rad, worst 0.002 rad (the plain bus gives the same order).
+    // Measured (seed 2): mean 3.4e-11 rad, worst 1.4e-10 rad; locked after 6.7 s.
     assert!(error < 0.01, "mean phase error {error} rad");
     assert!(worst < 0.05, "worst phase error {worst} rad");
     assert!(lock.lock_time(0.1).is_some_and(|t| t < 15.0));
