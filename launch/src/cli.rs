@@ -41,6 +41,9 @@ pub enum Command {
     /// Export a run for other tools: an MCAP file (run.mcap) with telemetry, evaluations, faults
     /// and the robot as a 3-D scene.
     Export(ExportArgs),
+    /// Experiments over many in-process runs.
+    #[command(subcommand)]
+    Experiment(ExperimentCommand),
 }
 
 /// `yamor evolve`.
@@ -117,6 +120,27 @@ pub struct ExportArgs {
     /// The file to write (default: RUN_DIR/run.mcap).
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// `yamor experiment ...`.
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// Sweep emulated link latency x loss (independent and bursty): phase-lock error, time to
+    /// lock and speed of the robot file's gait; writes results.csv, plots and report.md.
+    LinkSweep(LinkSweepArgs),
+}
+
+/// `yamor experiment link-sweep`.
+#[derive(Debug, Args)]
+pub struct LinkSweepArgs {
+    /// The sweep file (see experiments/link-sweep.toml).
+    pub file: PathBuf,
+    /// Output directory; default runs/link-sweep-<unix time>.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Simulations run in parallel; default the number of cores.
+    #[arg(long)]
+    pub jobs: Option<usize>,
 }
 
 /// `yamor sim` and `yamor optimize`.

@@ -6,12 +6,14 @@
 //! - [`evolve`]: `yamor evolve`, the genetic algorithm with in-process evaluations;
 //!   [`plot`]: PNG and SVG line plots.
 //! - [`bench`]: the speed measurements behind `yamor bench`.
+//! - [`experiment`]: `yamor experiment link-sweep`, the CPG under emulated latency and loss.
 //! - [`cli`]: the command line.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
 
 pub mod bench;
 pub mod cli;
 pub mod evolve;
+pub mod experiment;
 pub mod fault_report;
 pub mod inject;
 pub mod input;

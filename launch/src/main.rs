@@ -5,8 +5,8 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use launch::bench;
 use launch::cli::{
-    BenchArgs, CheckArgs, Cli, Command, EvolveArgs, ExportArgs, InjectArgs, RenderArgs, RunArgs,
-    ScenarioArgs, SimArgs, ViewArgs,
+    BenchArgs, CheckArgs, Cli, Command, EvolveArgs, ExperimentCommand, ExportArgs, InjectArgs,
+    RenderArgs, RunArgs, ScenarioArgs, SimArgs, ViewArgs,
 };
 use launch::evolve::{EvolveOptions, EvolveSpec, run_evolution};
 use launch::inject;
@@ -42,6 +42,7 @@ fn main() -> std::process::ExitCode {
         Command::Render(args) => render(args),
         Command::View(args) => view(args),
         Command::Export(args) => export(args),
+        Command::Experiment(ExperimentCommand::LinkSweep(args)) => link_sweep(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -402,5 +403,33 @@ fn export(args: ExportArgs) -> Result<()> {
         .map(|(topic, n)| format!("{topic} {n}"))
         .collect();
     println!("{}: {}", path.display(), topics.join(", "));
+    Ok(())
+}
+
+fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
+    let out = args.out.unwrap_or_else(|| {
+        let now = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        PathBuf::from("runs").join(format!("link-sweep-{now}"))
+    });
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    if jobs == 0 {
+        bail!("--jobs: needs at least one");
+    }
+    let progress = ProgressBar::new(0).with_style(
+        ProgressStyle::with_template("{spinner} link sweep {bar:30} {pos}/{len} runs ({eta} left)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let results = launch::experiment::link_sweep(&args.file, &out, jobs, &progress)
+        .with_context(|| format!("yamor experiment link-sweep {}", args.file.display()))?;
+    let runs: usize = results.iter().map(|c| c.runs.len()).sum();
+    println!(
+        "{} cells, {runs} runs; results.csv, report.md and plots in {}",
+        results.len(),
+        out.display()
+    );
     Ok(())
 }

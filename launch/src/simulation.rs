@@ -6,9 +6,14 @@
 //!    the master handles tick k and answers with the parameter messages it sends;
 //! 3. the setpoints are applied and 10 ms of physics are stepped.
 //!
-//! Messages sent during tick k are delivered at tick k + 1. The multi-process run follows the same
-//! steps with the same library code, over iceoryx2 instead of [`CpgNetwork`]'s in-memory queues.
+//! Messages sent during tick k are delivered at tick k + 1, plus the emulated link's delay (the
+//! scenario's `[link]` section; [`module_node::ModuleInbox`]). The master's vectors go out through
+//! [`Broadcast`], which sees the acknowledgements the modules gave in the previous tick (as the
+//! master process sees them in the tick message) and resends. The multi-process run follows the
+//! same steps with the same library code, over iceoryx2 instead of [`CpgNetwork`]'s in-memory
+//! queues.
 
+use master_node::broadcast::{Broadcast, BroadcastReport};
 use master_node::topology::FailureWatch;
 use master_node::{EvaluationRecord, Master, MasterLogic, OptimizingMasterError, ParameterChange};
 use module_node::CpgNetwork;
@@ -17,6 +22,7 @@ use physics_server::telemetry::TelemetryRow;
 use physics_server::{BuildError, RobotWorld, ServerCore, WorldConfig};
 use protocol::Robot;
 use protocol::fault::{FailedSet, FaultSchedule};
+use protocol::link::LinkPlan;
 use protocol::message::{ParameterMessage, Tick};
 use protocol::scenario::Scenario;
 use protocol::units::TICK;
@@ -33,6 +39,8 @@ pub struct SimConfig {
     /// Module deaths and restarts (the master's deaths are for the multi-process run only: in one
     /// process there is no master process to kill).
     pub faults: FaultSchedule,
+    /// Every link's Bluetooth emulation (default: the plain bus).
+    pub links: LinkPlan,
 }
 
 /// A robot, its firmware and its world, advancing one tick at a time.
@@ -41,6 +49,8 @@ pub struct Simulation {
     core: ServerCore,
     cpg: CpgNetwork,
     master: MasterLogic,
+    broadcast: Broadcast,
+    acks: Vec<u64>,
     sent: Vec<ParameterMessage>,
     evaluation: Option<EvaluationRecord>,
     master_error: Option<OptimizingMasterError>,
@@ -64,6 +74,7 @@ impl SimConfig {
                 .map(|(tick, message)| ParameterChange { tick, message })
                 .collect(),
             faults: scenario.faults.clone(),
+            links: scenario.links.clone(),
         }
     }
 }
@@ -83,7 +94,9 @@ impl Simulation {
     ) -> Result<Simulation, BuildError> {
         Ok(Simulation {
             core: ServerCore::new(&robot, &config.world)?,
-            cpg: CpgNetwork::new(&robot, config.seed),
+            cpg: CpgNetwork::with_links(&robot, config.seed, &config.links),
+            broadcast: Broadcast::new(&robot, &config.links),
+            acks: vec![0; robot.len()],
             master,
             robot,
             sent: Vec::new(),
@@ -131,6 +144,16 @@ impl Simulation {
         &self.robot
     }
 
+    /// What the master's broadcast did so far (vectors, resends, acknowledgements).
+    pub fn broadcast(&self) -> BroadcastReport {
+        self.broadcast.report()
+    }
+
+    /// The master's parameter vector in force.
+    pub fn vector(&self) -> &[ParameterMessage] {
+        self.broadcast.vector()
+    }
+
     /// The physics world.
     pub fn world(&self) -> &RobotWorld {
         self.core.world()
@@ -169,8 +192,15 @@ impl Simulation {
         }
         let failed = self.core.failed();
         self.core.begin_tick();
+        // What the tick message of this tick carries: the acknowledgements of the last tick.
+        self.acks.clear();
+        self.acks.extend_from_slice(self.core.acks());
+        let dead: Vec<bool> = (0..n).map(|i| self.cpg.is_dead(i)).collect();
         for (i, out) in self.cpg.step().iter().enumerate() {
-            self.core.apply(i, &out.setpoint);
+            // A dead module's process answers nothing: its last setpoint stays on record.
+            if !dead[i] {
+                self.core.apply(i, &out.setpoint);
+            }
         }
         // What the physics server notices during the tick: the dead are failed, the restarted
         // answer again.
@@ -191,8 +221,11 @@ impl Simulation {
         let root = self.core.row().root.position;
         self.evaluation = None;
         if let Some(topology) = self.watch.update(failed) {
-            self.cpg.send_topology(topology);
+            self.cpg.send_topology(tick, topology);
             self.topology = Some(topology);
+            for m in 0..n {
+                self.broadcast.set_live(m, !topology.contains(m));
+            }
             if let Err(e) = self.master.on_failures(tick, topology) {
                 self.master_error.get_or_insert(e);
             }
@@ -206,8 +239,11 @@ impl Simulation {
                 Err(e) => self.master_error = Some(e),
             }
         }
-        for &p in &self.sent {
-            self.cpg.send_parameters(p);
+        // A master that failed sends nothing more (the master process would have ended).
+        if self.master_error.is_none()
+            && let Some((seq, vector)) = self.broadcast.on_tick(tick, &self.sent, &self.acks)
+        {
+            self.cpg.send_vector(tick, seq, vector);
         }
         self.core.finish_tick();
         self.core.row()

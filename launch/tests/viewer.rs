@@ -85,8 +85,10 @@ fn a_run_records_every_module_part_s_pose_at_25_hz() {
             .split(',')
             .map(|v| v.parse().expect("number"))
             .collect();
+        // (The parent_age columns at the end are empty before a module's first parent state.)
         let t: Vec<f64> = tele
             .split(',')
+            .take(8)
             .map(|v| v.parse().expect("number"))
             .collect();
         assert_eq!(p[0], t[0], "same tick");
@@ -316,7 +318,7 @@ fn the_replay_page_plays_in_headless_chromium_steps_to_a_time_and_draws_the_robo
             f[1].parse::<f64>().expect("start") <= 8.0 && 8.0 < f[2].parse::<f64>().expect("end")
         })
         .expect("an evaluation runs at 8 s");
-    let fitness: f64 = running[4].parse().expect("fitness");
+    let fitness: f64 = running[5].parse().expect("fitness");
     let readout = format!(
         "evaluation {} (Powell iteration {}): fitness {fitness:.3} m/s",
         running[0], running[3]

@@ -11,8 +11,11 @@
 //!   directory, and [`checkpoint`] saves its state after every evaluation so it can resume;
 //! - [`evolve`] is the offline genetic algorithm over tree genomes (configuration and CPG
 //!   co-evolved), an ask/tell state machine like Powell;
+//! - [`broadcast`] sends the parameter vectors with sequence numbers and resends a vector until
+//!   every live module has acknowledged it;
 //! - [`node`] is the master process on the bus.
 
+pub mod broadcast;
 pub mod checkpoint;
 pub mod evolve;
 mod logic;

@@ -237,6 +237,7 @@ impl Firmware {
                     x: 0.0,
                     v: 0.0,
                     parent_age,
+                    master_seq: 0,
                 },
                 state: relay,
             },
@@ -255,6 +256,7 @@ impl Firmware {
                         x,
                         v,
                         parent_age,
+                        master_seq: 0,
                     },
                     state: Some(StateMessage {
                         origin: self.config.index as u32,

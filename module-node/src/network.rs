@@ -1,38 +1,41 @@
-//! The CPG of a whole robot on an in-memory bus: every module's [`Firmware`], and the delivery rule
-//! of the lockstep protocol (a message sent during tick k arrives at tick k + 1).
+//! The CPG of a whole robot on an in-memory bus: every module's [`Firmware`] behind its
+//! [`ModuleInbox`], and the delivery rule of the lockstep protocol (a message sent during tick k
+//! arrives at tick k + 1, plus the emulated link's delay, if it is not lost).
 //!
 //! The in-process runner drives this with the physics world; the multi-process run replaces it by
-//! one `Firmware` per process and the same rule over iceoryx2. Module deaths are emulated the way
-//! a process dies: a dead module's firmware stops and sends nothing; a restarted one starts afresh
-//! at its restart tick and gets the master's latest parameters and topology at once, as a new
-//! process gets them from the bus's history.
+//! one `Firmware` and `ModuleInbox` per process, fed over iceoryx2. Module deaths are emulated the
+//! way a process dies: a dead module's firmware stops and sends nothing; a restarted one starts
+//! afresh at its restart tick, with fresh links, and gets what a new process gets from the bus's
+//! history: the latest state of each ancestor, the master's latest vector and topology.
 
-use crate::firmware::{Firmware, Inbound, Outbound};
+use crate::firmware::{Firmware, Outbound};
+use crate::inbox::{MasterMessage, ModuleInbox, ancestors};
 use protocol::fault::FailedSet;
+use protocol::link::LinkPlan;
 use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
 use protocol::{ModuleIndex, Robot};
 use std::sync::Arc;
 
-/// Every module's firmware and the messages in flight between them.
+/// Every module's firmware and the messages in flight to them.
 #[derive(Debug, Clone)]
 pub struct CpgNetwork {
     robot: Arc<Robot>,
     seed: u64,
+    links: LinkPlan,
     firmwares: Vec<Firmware>,
     /// Whether each module's process is dead.
     dead: Vec<bool>,
-    /// Messages to deliver at the next tick, per module.
-    inboxes: Vec<Vec<Inbound>>,
+    inboxes: Vec<ModuleInbox>,
     outbound: Vec<Outbound>,
-    /// The master's latest parameters per module and latest topology (what the bus keeps).
-    latest_parameters: Vec<Option<ParameterMessage>>,
-    latest_topology: Option<FailedSet>,
-    /// The latest state each module sent (what its state service keeps for a new listener).
-    latest_state: Vec<Option<StateMessage>>,
-    /// Who hears each module's states: every descendant (each module listens to all its
-    /// ancestors, so that re-routing around a dead one needs no new connection).
-    descendants: Vec<Vec<ModuleIndex>>,
     next_tick: Tick,
+    last_seq: u64,
+    /// What the bus keeps for a new listener: each module's latest state, the master's latest
+    /// vector and topology, with the ticks they were sent in.
+    latest_state: Vec<Option<(Tick, StateMessage)>>,
+    latest_vector: Option<(Tick, u64, Vec<ParameterMessage>)>,
+    latest_topology: Option<(Tick, FailedSet)>,
+    /// Who hears each module's states: every descendant.
+    descendants: Vec<Vec<ModuleIndex>>,
 }
 
 /// What a dead module "sends": nothing the server applies.
@@ -43,24 +46,20 @@ const SILENT: Outbound = Outbound {
         x: 0.0,
         v: 0.0,
         parent_age: u32::MAX,
+        master_seq: 0,
     },
     state: None,
 };
 
-/// The ancestors of `module` in the docking tree, nearest first.
-pub fn ancestors(robot: &Robot, module: ModuleIndex) -> Vec<ModuleIndex> {
-    let mut out = Vec::new();
-    let mut at = robot.modules.get(module).and_then(|m| m.parent());
-    while let Some(a) = at {
-        out.push(a);
-        at = robot.modules[a].parent();
-    }
-    out
-}
-
 impl CpgNetwork {
-    /// The firmware of every module of `robot`, with random initial states from `seed`.
+    /// The firmware of every module of `robot`, with random initial states from `seed`, on the
+    /// plain bus.
     pub fn new(robot: &Robot, seed: u64) -> CpgNetwork {
+        CpgNetwork::with_links(robot, seed, &LinkPlan::plain(seed))
+    }
+
+    /// The same with every link emulated as `links` says.
+    pub fn with_links(robot: &Robot, seed: u64, links: &LinkPlan) -> CpgNetwork {
         let robot = Arc::new(robot.clone());
         let firmwares: Vec<Firmware> = (0..robot.len())
             .filter_map(|i| Firmware::for_robot(&robot, i, seed))
@@ -74,23 +73,30 @@ impl CpgNetwork {
             })
             .collect();
         CpgNetwork {
-            robot,
-            seed,
-            dead: vec![false; n],
-            inboxes: vec![Vec::new(); n],
+            inboxes: (0..n).map(|i| ModuleInbox::new(&robot, i, links)).collect(),
             outbound: Vec::with_capacity(n),
-            latest_parameters: vec![None; n],
-            latest_topology: None,
+            dead: vec![false; n],
             latest_state: vec![None; n],
+            latest_vector: None,
+            latest_topology: None,
             descendants,
             firmwares,
             next_tick: 0,
+            last_seq: 0,
+            links: links.clone(),
+            seed,
+            robot,
         }
     }
 
     /// The firmwares, by module index.
     pub fn firmwares(&self) -> &[Firmware] {
         &self.firmwares
+    }
+
+    /// The inboxes (and their links' counts), by module index.
+    pub fn inboxes(&self) -> &[ModuleInbox] {
+        &self.inboxes
     }
 
     /// Whether module `module`'s process is dead.
@@ -103,21 +109,53 @@ impl CpgNetwork {
         self.next_tick
     }
 
-    /// Queues parameters from the master: sent during the current tick, delivered at the next.
-    pub fn send_parameters(&mut self, p: ParameterMessage) {
-        if let Some(latest) = self.latest_parameters.get_mut(p.module_index()) {
-            *latest = Some(p);
-        }
-        if let Some(inbox) = self.inboxes.get_mut(p.module_index()) {
-            inbox.push(Inbound::Parameters(p));
+    fn message_for(module: ModuleIndex, seq: u64, vector: &[ParameterMessage]) -> MasterMessage {
+        MasterMessage {
+            seq,
+            parameters: vector
+                .iter()
+                .filter(|p| p.module_index() == module)
+                .copied()
+                .collect(),
         }
     }
 
-    /// Queues the master's topology for every module, delivered at the next tick.
-    pub fn send_topology(&mut self, failed: FailedSet) {
-        self.latest_topology = Some(failed);
-        for inbox in &mut self.inboxes {
-            inbox.push(Inbound::Topology(failed));
+    /// Broadcasts the master's parameter vector number `seq`, sent during tick `sent`: every
+    /// live module takes in its entries through its own master link.
+    pub fn send_vector(&mut self, sent: Tick, seq: u64, vector: &[ParameterMessage]) {
+        self.last_seq = self.last_seq.max(seq);
+        self.latest_vector = Some((sent, seq, vector.to_vec()));
+        for (i, inbox) in self.inboxes.iter_mut().enumerate() {
+            if !self.dead[i] {
+                inbox.master(sent, CpgNetwork::message_for(i, seq, vector));
+            }
+        }
+    }
+
+    /// Sends one module new parameters as a master message of its own (the next sequence
+    /// number), during the tick last run: it arrives at the next tick on the plain bus.
+    pub fn send_parameters(&mut self, p: ParameterMessage) {
+        let seq = self.last_seq + 1;
+        self.last_seq = seq;
+        let sent = self.next_tick.saturating_sub(1);
+        if let Some(inbox) = self.inboxes.get_mut(p.module_index()) {
+            inbox.master(
+                sent,
+                MasterMessage {
+                    seq,
+                    parameters: vec![p],
+                },
+            );
+        }
+    }
+
+    /// Queues the master's topology, sent during tick `sent`, for every live module.
+    pub fn send_topology(&mut self, sent: Tick, failed: FailedSet) {
+        self.latest_topology = Some((sent, failed));
+        for (i, inbox) in self.inboxes.iter_mut().enumerate() {
+            if !self.dead[i] {
+                inbox.topology(sent, failed);
+            }
         }
     }
 
@@ -129,53 +167,48 @@ impl CpgNetwork {
     }
 
     /// A new process of module `module` starts at tick `next_tick`, from its initial state, with
-    /// the master's latest parameters and topology.
+    /// fresh links and what the bus keeps: its ancestors' latest states, the latest vector and
+    /// topology.
     pub fn restart(&mut self, module: ModuleIndex) {
         let Some(fw) = Firmware::for_robot(&self.robot, module, self.seed) else {
             return;
         };
         self.firmwares[module] = fw.starting_at(self.next_tick);
         self.dead[module] = false;
-        let inbox = &mut self.inboxes[module];
-        inbox.clear();
-        if let Some(t) = self.latest_topology {
-            inbox.push(Inbound::Topology(t));
+        let mut inbox = ModuleInbox::new(&self.robot, module, &self.links);
+        if let Some((sent, failed)) = self.latest_topology {
+            inbox.topology(sent, failed);
         }
-        if let Some(p) = self.latest_parameters[module] {
-            inbox.push(Inbound::Parameters(p));
-        }
-        // A new process listens to its ancestors and gets their latest states.
         for a in ancestors(&self.robot, module) {
-            if let Some(state) = self.latest_state[a] {
-                inbox.push(Inbound::State(state));
+            if let Some((sent, state)) = self.latest_state[a] {
+                inbox.state(a, sent, state);
             }
         }
+        if let Some((sent, seq, vector)) = &self.latest_vector {
+            inbox.master(*sent, CpgNetwork::message_for(module, *seq, vector));
+        }
+        self.inboxes[module] = inbox;
     }
 
-    /// Runs tick `next_tick` on every live module: delivers what was sent during the previous
-    /// tick and returns every module's output, by module index (nothing for dead modules). States
-    /// go to the modules that listen to their sender, for next tick.
+    /// Runs tick `next_tick` on every live module with what is due, and returns every module's
+    /// output, by module index (nothing for dead modules). States go to every live descendant's
+    /// inbox.
     pub fn step(&mut self) -> &[Outbound] {
         let tick = self.next_tick;
         self.outbound.clear();
-        let mut delivered = std::mem::take(&mut self.inboxes);
-        for (i, fw) in self.firmwares.iter_mut().enumerate() {
+        for (i, (fw, inbox)) in self.firmwares.iter_mut().zip(&mut self.inboxes).enumerate() {
             self.outbound.push(if self.dead[i] {
                 SILENT
             } else {
-                fw.step(tick, &delivered[i])
+                inbox.step(fw, tick)
             });
         }
-        for inbox in &mut delivered {
-            inbox.clear();
-        }
-        self.inboxes = delivered;
         for (i, out) in self.outbound.iter().enumerate() {
             let Some(state) = out.state else { continue };
-            self.latest_state[i] = Some(state);
+            self.latest_state[i] = Some((tick, state));
             for &c in &self.descendants[i] {
                 if !self.dead[c] {
-                    self.inboxes[c].push(Inbound::State(state));
+                    self.inboxes[c].state(i, tick, state);
                 }
             }
         }

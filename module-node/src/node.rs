@@ -1,19 +1,21 @@
 //! The module-node process: one module's [`Firmware`] on the iceoryx2 bus.
 //!
 //! Each tick the module blocks on the tick event (no busy spin), takes the tick, hands the
-//! firmware every message sent during earlier ticks (parent states, parameter vectors), and
-//! answers with its state to its children and its setpoint to the physics server. Messages are
-//! held back until the tick after the one they were sent in, so the multi-process run delivers
-//! exactly what the in-process runner delivers.
+//! firmware every message due (parent states, parameter vectors), and answers with its state to
+//! its children and its setpoint to the physics server. Messages go through the same
+//! [`ModuleInbox`] as in the in-process runner (emulated links, released no earlier than the tick
+//! after the one they were sent in), so the multi-process run delivers exactly what the
+//! in-process runner delivers. A module listens to all its ancestors (to re-route around a dead
+//! one without a new connection) and to the master's topology.
 
-use crate::firmware::{Firmware, Inbound};
-use crate::network::ancestors;
+use crate::firmware::Firmware;
+use crate::inbox::{MasterMessage, ModuleInbox, ancestors};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, Participant, Rejected, SENDER_MASTER, StateEnvelope,
     TickError, TopologyMessage, answer_kind, decode_parameters,
 };
 use protocol::fault::FailedSet;
-use protocol::message::Tick;
+use protocol::message::{StateMessage, Tick};
 use protocol::scenario::{Scenario, ScenarioError};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -64,12 +66,77 @@ fn send_error<E: std::fmt::Debug>(service: &'static str) -> impl Fn(E) -> BusErr
     }
 }
 
+/// A message as it came off the bus, with the tick it was sent in.
+#[derive(Debug, Clone)]
+enum Received {
+    State(usize, Tick, StateMessage),
+    Topology(Tick, FailedSet),
+    Vector(Tick, MasterMessage),
+}
+
+impl Received {
+    fn sent(&self) -> Tick {
+        match self {
+            Received::State(_, t, _) | Received::Topology(t, _) | Received::Vector(t, _) => *t,
+        }
+    }
+}
+
+/// What a restarted process holds back until its start tick: the newest message of each source
+/// sent before it, as the bus's history would give a process started then.
+#[derive(Default)]
+struct History {
+    states: Vec<(usize, Tick, StateMessage)>,
+    vector: Option<(Tick, MasterMessage)>,
+    topology: Option<(Tick, FailedSet)>,
+}
+
+impl History {
+    fn keep(&mut self, r: Received) {
+        match r {
+            Received::State(from, sent, state) => {
+                match self.states.iter_mut().find(|(a, _, _)| *a == from) {
+                    Some(slot) if slot.1 <= sent => *slot = (from, sent, state),
+                    Some(_) => {}
+                    None => self.states.push((from, sent, state)),
+                }
+            }
+            Received::Topology(sent, failed) => {
+                if self.topology.is_none_or(|(t, _)| t <= sent) {
+                    self.topology = Some((sent, failed));
+                }
+            }
+            Received::Vector(sent, message) => {
+                if self.vector.as_ref().is_none_or(|(t, _)| *t <= sent) {
+                    self.vector = Some((sent, message));
+                }
+            }
+        }
+    }
+
+    /// Hands what was kept to a fresh inbox, in the in-process runner's order.
+    fn into_inbox(self, inbox: &mut ModuleInbox, ancestors: &[usize]) {
+        if let Some((sent, failed)) = self.topology {
+            inbox.topology(sent, failed);
+        }
+        for &a in ancestors {
+            if let Some(&(_, sent, state)) = self.states.iter().find(|(s, _, _)| *s == a) {
+                inbox.state(a, sent, state);
+            }
+        }
+        if let Some((sent, message)) = self.vector {
+            inbox.master(sent, message);
+        }
+    }
+}
+
 /// Runs the module until the server's stop tick or `stop`.
 ///
 /// Faults the scenario schedules happen for real: at its death tick the module kills its own
-/// process (SIGKILL, before answering). A process started after that tick is the module's
-/// restart: it stays silent until the scheduled restart tick (or answers at once when none is
-/// scheduled, as after `yamor restart`) and begins there from its initial state.
+/// process (SIGKILL, before answering). A process whose first tick is not 0 replaces a dead one:
+/// it stays silent until its scheduled restart tick (or starts at once, as after `yamor
+/// restart`), begins there from its initial state, and gets what the bus keeps (each ancestor's
+/// latest state, the latest vector and topology) as the in-process runner gives it.
 pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, ModuleError> {
     let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
     let robot = Arc::new(scenario.robot.clone());
@@ -80,47 +147,49 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let run_id = options.run_id;
     let mut barrier = Participant::new(&bus, me as u32, run_id, options.silence_timeout)?;
     let state_publisher = bus.state_publisher(me)?;
-    // Every ancestor's states: re-routing around a dead ancestor needs no new connection.
-    let state_subscribers = ancestors(&robot, me)
-        .into_iter()
-        .map(|a| Ok((a, bus.state_subscriber(a)?)))
+    let my_ancestors = ancestors(&robot, me);
+    let state_subscribers = my_ancestors
+        .iter()
+        .map(|&a| Ok((a, bus.state_subscriber(a)?)))
         .collect::<Result<Vec<_>, BusError>>()?;
     let parameters = bus.parameter_subscriber()?;
     let topology = bus.topology_subscriber()?;
     let death = scenario.faults.death(me);
 
     let mut report = ModuleReport::default();
-    let mut pending: Vec<(Tick, Inbound)> = Vec::new();
-    let mut inbox: Vec<Inbound> = Vec::new();
+    // The same delivery rule as the in-process runner: each message through its emulated link,
+    // released at its delivery tick (never before the tick after the one it was sent in).
+    let mut inbox = ModuleInbox::new(&robot, me, &scenario.links);
+    let mut history: Option<History> = None;
     let mut reject = |why: Rejected| {
         report.rejected += 1;
         tracing::warn!(%why, "message rejected");
     };
-    // Whether this process is a restart, and the tick it begins at.
+    // The tick this process begins at (0 for a first process).
     let mut begins: Option<Tick> = None;
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
-        // Every first process gets tick 0 (the server waits for all of them); one whose first
-        // tick is later replaces a dead one.
         let start = *begins.get_or_insert_with(|| match death {
             _ if k == 0 => 0,
             Some(d) if k >= d => scenario.faults.restart(me).unwrap_or(k).max(k),
             _ => k,
         });
-        if start > 0 && k == start {
-            firmware = firmware.starting_at(k);
-            tracing::warn!(tick = k, "restarted: joining the run");
+        if start > 0 && history.is_none() && k <= start {
+            history = Some(History::default());
         }
         if start == 0 && death == Some(k) {
             tracing::error!(tick = k, "the scenario kills this module now");
             // SAFETY: raise(3) of SIGKILL on this process: the scheduled, real death.
             unsafe { libc::raise(libc::SIGKILL) };
         }
+        // Everything that arrived, in order; then what was sent before a restarted process's
+        // start is held back (the newest of each source), the rest goes to the inbox.
+        let mut received: Vec<Received> = Vec::new();
         for (ancestor, sub) in &state_subscribers {
             while let Ok(Some(sample)) = sub.receive() {
                 let env: StateEnvelope = *sample.payload();
                 match check(&env.header, run_id, *ancestor as u32) {
-                    Ok(()) => pending.push((env.header.tick, Inbound::State(env.state))),
+                    Ok(()) => received.push(Received::State(*ancestor, env.header.tick, env.state)),
                     Err(why) => reject(why),
                 }
             }
@@ -128,9 +197,9 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         while let Ok(Some(sample)) = topology.receive() {
             let message: TopologyMessage = *sample.payload();
             match check(&message.header, run_id, SENDER_MASTER) {
-                Ok(()) => pending.push((
+                Ok(()) => received.push(Received::Topology(
                     message.header.tick,
-                    Inbound::Topology(FailedSet(message.failed)),
+                    FailedSet(message.failed),
                 )),
                 Err(why) => reject(why),
             }
@@ -142,29 +211,45 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                 continue;
             }
             match decode_parameters(sample.payload()) {
-                Some(vector) => pending.extend(
-                    vector
-                        .into_iter()
-                        .filter(|p| p.module_index() == me)
-                        .map(|p| (header.tick, Inbound::Parameters(p))),
-                ),
+                Some((seq, vector)) => received.push(Received::Vector(
+                    header.tick,
+                    MasterMessage {
+                        seq,
+                        parameters: vector
+                            .into_iter()
+                            .filter(|p| p.module_index() == me)
+                            .collect(),
+                    },
+                )),
                 None => reject(Rejected::Malformed("parameter vector")),
+            }
+        }
+        let held = |r: &Received| start > 0 && r.sent() < start;
+        if let Some(h) = history.as_mut() {
+            for r in received.iter().filter(|r| held(r)) {
+                h.keep(r.clone());
             }
         }
         if k < start {
             continue; // a restarted module waits for its tick, silent
         }
-        // Deliver what was sent during earlier ticks; keep the rest for later.
-        inbox.clear();
-        pending.retain(|(sent, message)| {
-            if *sent < k {
-                inbox.push(*message);
-                false
-            } else {
-                true
+        if k == start && start > 0 {
+            // A fresh inbox gets the held-back history first, as in the in-process runner.
+            inbox = ModuleInbox::new(&robot, me, &scenario.links);
+            if let Some(h) = history.take() {
+                h.into_inbox(&mut inbox, &my_ancestors);
             }
-        });
-        let out = firmware.step(k, &inbox);
+            firmware = firmware.starting_at(k);
+            tracing::warn!(tick = k, "restarted: joining the run");
+        }
+        for r in received.into_iter().filter(|r| !held(r)) {
+            match r {
+                Received::State(a, sent, state) => inbox.state(a, sent, state),
+                Received::Topology(sent, failed) => inbox.topology(sent, failed),
+                Received::Vector(sent, message) => inbox.master(sent, message),
+            }
+        }
+        let out = inbox.step(&mut firmware, k);
         if let Some(state) = out.state {
             let env = StateEnvelope {
                 header: Header::new(me as u32, run_id, k),

@@ -22,6 +22,7 @@ pub struct ServerCore {
     row: TelemetryRow,
     tick: Tick,
     failed: FailedSet,
+    acks: Vec<u64>,
 }
 
 impl ServerCore {
@@ -36,6 +37,7 @@ impl ServerCore {
             row,
             tick: 0,
             failed: FailedSet::NONE,
+            acks: vec![0; robot.len()],
         })
     }
 
@@ -114,6 +116,14 @@ impl ServerCore {
         self.row.targets[module] = setpoint.target;
         self.row.x[module] = setpoint.x;
         self.row.v[module] = setpoint.v;
+        self.row.parent_age[module] = setpoint.parent_age;
+        self.acks[module] = setpoint.master_seq;
+    }
+
+    /// The newest master sequence number each module reported in the last setpoint applied (0:
+    /// none): the acknowledgements the next tick message carries to the master.
+    pub fn acks(&self) -> &[u64] {
+        &self.acks
     }
 
     /// Ends the tick: steps 10 ms of physics.

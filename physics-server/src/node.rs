@@ -179,8 +179,10 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             root: row.root,
             angles: [0.0; MAX_MODULES],
             failed,
+            acks: [0; MAX_MODULES],
         };
         message.angles[..roll.modules].copy_from_slice(&row.angles);
+        message.acks[..roll.modules].copy_from_slice(core.acks());
         // A module scheduled to come back at this tick is waited for again.
         for (i, w) in waited.iter_mut().enumerate().take(roll.modules) {
             if scenario.faults.restart(i) == Some(k) {
@@ -293,6 +295,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         root: core.world().root_pose(),
         angles: [0.0; MAX_MODULES],
         failed: core.failed().0,
+        acks: [0; MAX_MODULES],
     };
     publish_tick(&tick_pub, &tick_notify, last)?;
     records.finish()?;

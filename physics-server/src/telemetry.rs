@@ -25,6 +25,9 @@ pub struct TelemetryRow {
     /// World pose of every part's box centre at the tick's start, two per module (body, lever);
     /// see [`crate::RobotWorld::part_poses`].
     pub parts: Vec<Pose>,
+    /// Age of the parent state each module used this tick, ticks (u32::MAX: none yet, or no
+    /// parent).
+    pub parent_age: Vec<u32>,
 }
 
 impl TelemetryRow {
@@ -40,6 +43,7 @@ impl TelemetryRow {
             x: vec![0.0; n],
             v: vec![0.0; n],
             parts: vec![Pose::default(); 2 * n],
+            parent_age: vec![u32::MAX; n],
         }
     }
 }
@@ -48,11 +52,14 @@ impl TelemetryRow {
 const FLUSH_EVERY: u64 = 10;
 
 /// Writes telemetry rows as CSV: `t`, the root position and orientation, then per module
-/// `<id>.target` and `<id>.angle`, then per oscillating module `<id>.x` and `<id>.v`.
+/// `<id>.target` and `<id>.angle`, then per oscillating module `<id>.x` and `<id>.v`, then per
+/// module with a parent `<id>.parent_age`: the age of the parent state it used, in ticks (empty
+/// until it has received one).
 /// Numbers are written in Rust's shortest round-trip form, so equal files mean bit-equal runs.
 pub struct TelemetryWriter<W: Write> {
     out: W,
     oscillators: Vec<usize>,
+    children: Vec<usize>,
     line: String,
     rows: u64,
 }
@@ -70,10 +77,17 @@ impl<W: Write> TelemetryWriter<W> {
         for &i in &oscillators {
             header.push_str(&format!(",{id}.x,{id}.v", id = robot.modules[i].id));
         }
+        let children: Vec<usize> = (0..robot.len())
+            .filter(|&i| robot.modules[i].parent().is_some())
+            .collect();
+        for &i in &children {
+            header.push_str(&format!(",{}.parent_age", robot.modules[i].id));
+        }
         writeln!(out, "{header}")?;
         Ok(TelemetryWriter {
             out,
             oscillators,
+            children,
             line: String::new(),
             rows: 0,
         })
@@ -96,6 +110,14 @@ impl<W: Write> TelemetryWriter<W> {
         }
         for &i in &self.oscillators {
             let _ = write!(self.line, ",{},{}", row.x[i], row.v[i]);
+        }
+        for &i in &self.children {
+            match row.parent_age[i] {
+                u32::MAX => self.line.push(','),
+                age => {
+                    let _ = write!(self.line, ",{age}");
+                }
+            }
         }
         self.line.push('\n');
         self.out.write_all(self.line.as_bytes())?;

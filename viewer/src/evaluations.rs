@@ -45,7 +45,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Evaluation>, ViewerError> {
     };
     let mut lines = text.lines();
     let header = lines.next().unwrap_or_default();
-    const HEADER: &str = "index,started_s,ended_s,iteration,fitness,settled,best,estimates,vector";
+    const HEADER: &str =
+        "index,started_s,ended_s,iteration,line,fitness,settled,best,estimates,vector";
     if header != HEADER {
         return Err(bad(1, format!("header is '{header}', expected '{HEADER}'")));
     }
@@ -56,8 +57,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Evaluation>, ViewerError> {
             continue;
         }
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 9 {
-            return Err(bad(number, format!("{} fields, expected 9", f.len())));
+        if f.len() != 10 {
+            return Err(bad(number, format!("{} fields, expected 10", f.len())));
         }
         let num = |k: usize, name: &str| -> Result<f64, ViewerError> {
             f[k].parse::<f64>()
@@ -76,15 +77,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Evaluation>, ViewerError> {
             started: num(1, "started_s")?,
             ended: num(2, "ended_s")?,
             iteration: num(3, "iteration")? as u64,
-            fitness: num(4, "fitness")?,
-            settled: match f[5] {
+            fitness: num(5, "fitness")?,
+            settled: match f[6] {
                 "true" => true,
                 "false" => false,
                 other => return Err(bad(number, format!("settled: '{other}' is not a bool"))),
             },
-            best: num(6, "best")?,
-            estimates: list(7, "estimates")?,
-            vector: list(8, "vector")?,
+            best: num(7, "best")?,
+            estimates: list(8, "estimates")?,
+            vector: list(9, "vector")?,
         });
     }
     Ok(out)

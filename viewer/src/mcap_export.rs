@@ -88,6 +88,10 @@ pub fn export<W: Write + Seek>(run_dir: &Path, out: W) -> Result<ExportCounts, V
                 line: n + 2,
                 problem: "more fields than the header".into(),
             })?;
+            // An empty field (a module's parent_age before its first parent state) is left out.
+            if field.is_empty() {
+                continue;
+            }
             let v: f64 = field.parse().map_err(|_| ViewerError::Line {
                 path: telemetry_path.clone(),
                 line: n + 2,

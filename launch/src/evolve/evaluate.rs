@@ -28,6 +28,7 @@ pub fn forward_speed(robot: Robot, time: f64, seed: u64, world: &WorldConfig) ->
         world: *world,
         changes: Vec::new(),
         faults: Default::default(),
+        links: protocol::link::LinkPlan::plain(seed),
     };
     let Ok(mut sim) = Simulation::new(robot, &config) else {
         return PENALTY;

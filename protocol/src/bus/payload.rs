@@ -86,6 +86,9 @@ pub struct TickMessage {
     pub angles: [f64; MAX_MODULES],
     /// The modules the server holds failed (a [`crate::fault::FailedSet`]'s bits).
     pub failed: [u64; 2],
+    /// The newest master message sequence each module reported as applied in its answer to the
+    /// previous tick (0: none yet): the master's acknowledgements.
+    pub acks: [u64; MAX_MODULES],
 }
 
 /// The master's topology: which modules failed. Every live module re-routes its coupling past

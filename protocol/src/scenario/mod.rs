@@ -1,5 +1,5 @@
 //! Scenarios: what a run is (a robot, a duration, a seed, a clock mode, scripted parameter
-//! changes). Later work adds faults, links and the optimiser.
+//! changes), its optimiser and its Bluetooth link emulation (`[link]`, see [`LinkSection`]).
 //!
 //! ```toml
 //! robot = "../robots/eleven.toml"   # relative to this file
@@ -16,10 +16,13 @@
 //! ```
 
 mod error;
+mod link;
 
 pub use error::ScenarioError;
+pub use link::{LinkOverride, LinkSection, LinkSectionError};
 
 use crate::fault::{FaultSchedule, FaultsSpec};
+use crate::link::LinkPlan;
 use crate::message::{ParameterMessage, Tick};
 use crate::robot::Robot;
 use crate::units::{MAX_ENERGY, TICK};
@@ -71,6 +74,9 @@ pub struct ScenarioFile {
     /// Module and master deaths (see [`crate::fault`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub faults: Option<FaultsSpec>,
+    /// Bluetooth emulation of the links (absent: the plain bus).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link: Option<LinkSection>,
 }
 
 /// Where the optimisation starts.
@@ -140,6 +146,8 @@ pub struct Scenario {
     pub robot: Robot,
     /// When modules and the master die, from the `[faults]` section.
     pub faults: FaultSchedule,
+    /// Every directed link's emulation, seeded from the scenario's seed.
+    pub links: LinkPlan,
 }
 
 impl Scenario {
@@ -233,11 +241,18 @@ impl Scenario {
                 .map_err(|(name, problem)| field(name, problem))?,
             None => FaultSchedule::default(),
         };
+        let links = match &file.link {
+            None => LinkPlan::plain(file.seed),
+            Some(section) => section
+                .plan(&robot, file.seed)
+                .map_err(|e| field(e.field, e.problem))?,
+        };
         Ok(Scenario {
             file,
             robot_path,
             robot,
             faults,
+            links,
         })
     }
 
@@ -258,6 +273,7 @@ impl Scenario {
             changes: Vec::new(),
             optimizer: None,
             faults: None,
+            link: None,
         };
         Scenario::new(file, robot_path.clone(), robot, &robot_path)
     }
