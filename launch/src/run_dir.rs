@@ -94,9 +94,13 @@ impl RunDir {
         self.write_toml("run.toml", info)
     }
 
-    /// Writes the resolved robot to `robot.toml`.
+    /// Writes the robot to `robot.toml`, as its file was loaded.
     pub fn write_robot(&self, robot: &Robot) -> Result<(), RunDirError> {
-        self.write_toml("robot.toml", &robot.to_explicit_file())
+        // The genotype as loaded (with its mirror sections), not the expanded phenotype: it
+        // resolves to the same modules, and the symmetric mapping stays known to every process
+        // (the master of `yamor run` shares the mirrored limbs' parameters as `yamor optimize`
+        // does).
+        self.write_toml("robot.toml", &robot.genotype)
     }
 
     /// Writes the resolved scenario to `scenario.toml`, its robot being `robot.toml` beside it:

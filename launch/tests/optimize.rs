@@ -168,3 +168,30 @@ fn optimize_refuses_a_scenario_without_an_optimizer_section() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("[optimizer]"));
 }
+
+/// The run directory's robot file keeps the symmetric mapping, so the master of `yamor run`
+/// (which loads it) optimises the same 12 shared parameters as `yamor optimize`.
+#[test]
+fn the_run_directory_keeps_the_robots_mirrors_for_the_master_process() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("sim");
+    let done = Command::new(env!("CARGO_BIN_EXE_yamor"))
+        .args(["sim", "robots/eleven.toml", "--duration", "0.1"])
+        .args(["--out", out.to_str().expect("utf-8")])
+        .current_dir(repo())
+        .env("YAMOR_LOG", "warn")
+        .output()
+        .expect("yamor runs");
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let original = protocol::Robot::load(&repo().join("robots/eleven.toml")).expect("eleven");
+    let written = protocol::Robot::load(&out.join("robot.toml")).expect("robot.toml");
+    assert_eq!(written.modules, original.modules);
+    assert_eq!(
+        master_node::optimize::genes_from_robot(&written, true).len(),
+        12
+    );
+}
