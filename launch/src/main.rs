@@ -164,6 +164,9 @@ fn run(args: RunArgs) -> Result<()> {
         result.outcome.exits.len(),
         out.join("logs").display()
     );
+    if let Ok(text) = std::fs::read_to_string(out.join("optimization.toml")) {
+        println!("{text}");
+    }
     Ok(())
 }
 
