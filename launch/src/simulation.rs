@@ -195,15 +195,10 @@ impl Simulation {
         // What the tick message of this tick carries: the acknowledgements of the last tick.
         self.acks.clear();
         self.acks.extend_from_slice(self.core.acks());
-        let dead: Vec<bool> = (0..n).map(|i| self.cpg.is_dead(i)).collect();
-        for (i, out) in self.cpg.step().iter().enumerate() {
-            // A dead module's process answers nothing: its last setpoint stays on record.
-            if !dead[i] {
-                self.core.apply(i, &out.setpoint);
-            }
-        }
-        // What the physics server notices during the tick: the dead are failed, the restarted
-        // answer again.
+        // What the physics server notices during the tick: the modules dying now never answer
+        // it and are failed (failing one touches only its own joint, so it may come before the
+        // others' setpoints); a failed module's setpoint is not applied, so the last one it sent
+        // stays on record, as in the server.
         for i in 0..n {
             if self.faults.death(i) == Some(tick) {
                 self.core.fail(i, self.faults.policy);
@@ -211,6 +206,12 @@ impl Simulation {
                 self.events
                     .push((tick, FaultEvent::ModuleFailed { module: i, how }));
             }
+        }
+        for (i, out) in self.cpg.step().iter().enumerate() {
+            self.core.apply(i, &out.setpoint);
+        }
+        // The restarted answer again.
+        for i in 0..n {
             if self.faults.restart(i) == Some(tick) {
                 self.core.revive(i);
                 self.events

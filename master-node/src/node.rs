@@ -122,15 +122,13 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
     let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
     let robot = &scenario.robot;
     let (mut master, resumed) = master_in(&scenario, &options.run_dir)?;
-    let mut records = if resumed {
+    if resumed {
         tracing::warn!(
             evaluations = master.optimizer().map_or(0, |m| m.records().len()),
             "resuming from the checkpoint"
         );
-        Records::resume(&master, robot, &options.run_dir)?
-    } else {
-        Records::create(&master, robot, &options.run_dir)?
-    };
+    }
+    let mut records = Records::create(&master, robot, &options.run_dir)?;
     // Sequence numbers, acknowledgements and resends: the same code as the in-process runner.
     let mut broadcast = if resumed {
         Broadcast::resumed(robot, &scenario.links)

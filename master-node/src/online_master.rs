@@ -92,13 +92,10 @@ pub struct OptimizingMaster {
     /// End the run once Powell has stopped.
     stop_when_finished: bool,
     /// The asymmetric genes of the robot, to optimise the damaged body after a failure.
-    #[serde(default)]
     asymmetric: Option<Vec<Gene>>,
     /// Index of the first evaluation of the current optimisation (after the latest failure).
-    #[serde(default)]
     segment_start: usize,
     /// The failed modules the current optimisation is for.
-    #[serde(default)]
     failed: FailedSet,
 }
 

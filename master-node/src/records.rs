@@ -15,7 +15,7 @@
 use crate::checkpoint::{self, CheckpointError};
 use crate::optimize::Candidate;
 use crate::setup::OptimizationSummary;
-use crate::{EvaluationRecord, IterationRecord, MasterLogic, OptimizingMaster};
+use crate::{EvaluationRecord, IterationRecord, MasterLogic};
 use protocol::Robot;
 use std::fs::File;
 use std::io::Write;
@@ -91,35 +91,17 @@ fn iteration_row(r: &IterationRecord) -> String {
 }
 
 impl Records {
-    /// Starts the records of `master`, which runs `robot`, in `dir`.
+    /// Starts the records of `master`, which runs `robot`, in `dir`: the CSV files are written
+    /// from the master's state, then appended to. A new master has no rows yet; a master resumed
+    /// from its checkpoint has every evaluation that ended, so a row the dead master wrote only in
+    /// part is not kept.
     pub fn create(master: &MasterLogic, robot: &Robot, dir: &Path) -> Result<Records, RecordError> {
-        Records::open(master, robot, dir, |_| Vec::new())
-    }
-
-    /// Takes over the records of a master resumed from its checkpoint in `dir`: the CSV files are
-    /// written again from the checkpoint (which holds every evaluation that ended), so that a
-    /// row the dead master wrote only in part is not kept, and then appended to.
-    pub fn resume(master: &MasterLogic, robot: &Robot, dir: &Path) -> Result<Records, RecordError> {
-        Records::open(master, robot, dir, |m| {
-            m.records().iter().map(evaluation_row).collect()
-        })
-    }
-
-    fn open(
-        master: &MasterLogic,
-        robot: &Robot,
-        dir: &Path,
-        rows: impl Fn(&OptimizingMaster) -> Vec<String>,
-    ) -> Result<Records, RecordError> {
         let files = match master.optimizer() {
             Some(m) => {
-                let iterations: Vec<String> = if rows(m).is_empty() {
-                    Vec::new()
-                } else {
-                    m.iterations().iter().map(iteration_row).collect()
-                };
+                let evaluations: Vec<String> = m.records().iter().map(evaluation_row).collect();
+                let iterations: Vec<String> = m.iterations().iter().map(iteration_row).collect();
                 Some(Files {
-                    evaluations: start_csv(dir, EVALUATIONS, EVALUATIONS_HEADER, &rows(m))?,
+                    evaluations: start_csv(dir, EVALUATIONS, EVALUATIONS_HEADER, &evaluations)?,
                     iterations: start_csv(dir, ITERATIONS, ITERATIONS_HEADER, &iterations)?,
                     iterations_written: iterations.len(),
                     best_written: None,

@@ -102,8 +102,6 @@ pub struct Firmware {
     integration_failures: u64,
     /// The robot, to re-route when the topology changes (`None`: the topology is ignored).
     robot: Option<Arc<Robot>>,
-    /// Whom this module listens to: the nearest live ancestor.
-    delivery_parent: Option<ModuleIndex>,
 }
 
 impl Firmware {
@@ -121,7 +119,6 @@ impl Firmware {
             rejected: 0,
             integration_failures: 0,
             robot: None,
-            delivery_parent: None,
             config,
         }
     }
@@ -131,7 +128,6 @@ impl Firmware {
     pub fn for_robot(robot: &Arc<Robot>, index: ModuleIndex, seed: u64) -> Option<Firmware> {
         let config = FirmwareConfig::from_robot(robot, index, seed)?;
         let mut firmware = Firmware::new(config);
-        firmware.delivery_parent = robot.modules[index].parent();
         firmware.robot = Some(robot.clone());
         Some(firmware)
     }
@@ -143,19 +139,14 @@ impl Firmware {
         self
     }
 
-    /// The module this one listens to (its nearest live ancestor).
-    pub fn delivery_parent(&self) -> Option<ModuleIndex> {
-        self.delivery_parent
-    }
-
-    /// Applies the topology `failed`: listens to the nearest live ancestor and couples to the
-    /// nearest live oscillating one. A new coupling source starts from no parent state.
+    /// Applies the topology `failed`: couples to the nearest live oscillating ancestor (every
+    /// ancestor's states reach the module; it keeps its coupling source's). A new coupling source
+    /// starts from no parent state.
     fn apply_topology(&mut self, failed: FailedSet) {
         let Some(robot) = self.robot.clone() else {
             return;
         };
         let me = self.config.index;
-        self.delivery_parent = fault::delivery_parent(&robot, me, failed);
         let source = fault::coupling_source(&robot, me, failed);
         if source != self.config.coupling_source {
             tracing::info!(module = me, ?source, "re-routed: coupling to a new parent");
@@ -193,11 +184,7 @@ impl Firmware {
     ///
     /// Ticks must increase; a tick not newer than the last one handled is answered again with the
     /// same output (a retransmission), and ticks skipped are integrated over.
-    pub fn step<'a>(
-        &mut self,
-        tick: Tick,
-        inbox: impl IntoIterator<Item = &'a Inbound>,
-    ) -> Outbound {
+    pub fn step(&mut self, tick: Tick, inbox: &[Inbound]) -> Outbound {
         if let Some((last_tick, out)) = self.last
             && tick <= last_tick
         {
@@ -206,13 +193,12 @@ impl Firmware {
         let mut relay = None;
         // The topology first, so that states are judged by the new route; then states, then
         // parameters. The order of arrival within a tick does not matter.
-        let inbox: Vec<Inbound> = inbox.into_iter().copied().collect();
-        for message in &inbox {
+        for message in inbox {
             if let Inbound::Topology(failed) = *message {
                 self.apply_topology(failed);
             }
         }
-        for message in &inbox {
+        for message in inbox {
             match *message {
                 Inbound::State(s) => {
                     if self.accept_state(s) {

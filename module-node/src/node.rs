@@ -167,6 +167,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     };
     // The tick this process begins at (0 for a first process).
     let mut begins: Option<Tick> = None;
+    let mut received: Vec<Received> = Vec::new();
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
         let start = *begins.get_or_insert_with(|| match death {
@@ -184,7 +185,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         }
         // Everything that arrived, in order; then what was sent before a restarted process's
         // start is held back (the newest of each source), the rest goes to the inbox.
-        let mut received: Vec<Received> = Vec::new();
+        received.clear();
         for (ancestor, sub) in &state_subscribers {
             while let Ok(Some(sample)) = sub.receive() {
                 let env: StateEnvelope = *sample.payload();
@@ -242,7 +243,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
             firmware = firmware.starting_at(k);
             tracing::warn!(tick = k, "restarted: joining the run");
         }
-        for r in received.into_iter().filter(|r| !held(r)) {
+        for r in received.drain(..).filter(|r| !held(r)) {
             match r {
                 Received::State(a, sent, state) => inbox.state(a, sent, state),
                 Received::Topology(sent, failed) => inbox.topology(sent, failed),
