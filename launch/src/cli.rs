@@ -128,6 +128,34 @@ pub enum ExperimentCommand {
     /// Sweep emulated link latency x loss (independent and bursty): phase-lock error, time to
     /// lock and speed of the robot file's gait; writes results.csv, plots and report.md.
     LinkSweep(LinkSweepArgs),
+    /// The paper's Table II: online optimisation from a random start, from the evolved gait and
+    /// from the evolved gait with a limb's first module failed, several seeds each; writes
+    /// table2.md and table2.csv beside the paper's numbers, runs.csv, Fig. 4, 5 and 6.
+    Table2(Table2Args),
+}
+
+/// `yamor experiment table2`.
+#[derive(Debug, Args)]
+pub struct Table2Args {
+    /// The table2 file (robot, seeds, minutes, the failed module).
+    #[arg(default_value = "experiments/table2.toml")]
+    pub file: PathBuf,
+    /// Runs per scenario (seeds 1 to N), instead of the file's.
+    #[arg(long)]
+    pub seeds: Option<u64>,
+    /// Simulated minutes per run at most, instead of the file's.
+    #[arg(long)]
+    pub minutes: Option<f64>,
+    /// Keep every run's telemetry.csv and poses.csv (about 80 kB per simulated second), not
+    /// only the first seed's.
+    #[arg(long)]
+    pub keep_telemetry: bool,
+    /// Output directory; default runs/table2-<unix time>.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Simulations run in parallel; default the number of cores.
+    #[arg(long)]
+    pub jobs: Option<usize>,
 }
 
 /// `yamor experiment link-sweep`.

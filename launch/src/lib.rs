@@ -6,7 +6,8 @@
 //! - [`evolve`]: `yamor evolve`, the genetic algorithm with in-process evaluations;
 //!   [`plot`]: PNG and SVG line plots.
 //! - [`bench`]: the speed measurements behind `yamor bench`.
-//! - [`experiment`]: `yamor experiment link-sweep`, the CPG under emulated latency and loss.
+//! - [`experiment`]: `yamor experiment link-sweep`, the CPG under emulated latency and loss, and
+//!   `yamor experiment table2`, the paper's Table II and Fig. 4-6.
 //! - [`cli`]: the command line.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
 

@@ -21,14 +21,20 @@ use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    // An experiment runs many optimisations at once: their per-evaluation lines would bury the
+    // progress bar (YAMOR_LOG=info brings them back).
+    let default_filter = match cli.command {
+        Command::Experiment(_) => "info,master_node::records=warn",
+        _ => "info",
+    };
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_env("YAMOR_LOG")
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default_filter)),
         )
         .with_writer(std::io::stderr)
         .init();
-    let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(args) => sim(args),
         Command::Optimize(args) => optimize(args),
@@ -43,6 +49,7 @@ fn main() -> std::process::ExitCode {
         Command::View(args) => view(args),
         Command::Export(args) => export(args),
         Command::Experiment(ExperimentCommand::LinkSweep(args)) => link_sweep(args),
+        Command::Experiment(ExperimentCommand::Table2(args)) => table2(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -409,29 +416,75 @@ fn export(args: ExportArgs) -> Result<()> {
     Ok(())
 }
 
-fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
-    let out = args.out.unwrap_or_else(|| {
-        let now = SystemTime::now()
-            .duration_since(UNIX_EPOCH)
-            .map_or(0, |d| d.as_secs());
-        PathBuf::from("runs").join(format!("link-sweep-{now}"))
-    });
-    let jobs = args.jobs.unwrap_or_else(|| {
+/// `runs/<name>-<unix time>`.
+fn timestamped(name: &str) -> PathBuf {
+    let now = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    PathBuf::from("runs").join(format!("{name}-{now}"))
+}
+
+/// `--jobs`, else the number of cores.
+fn jobs_or_cores(jobs: Option<usize>) -> Result<usize> {
+    let jobs = jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
     if jobs == 0 {
         bail!("--jobs: needs at least one");
     }
-    let progress = ProgressBar::new(0).with_style(
-        ProgressStyle::with_template("{spinner} link sweep {bar:30} {pos}/{len} runs ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    Ok(jobs)
+}
+
+fn runs_bar(what: &str) -> ProgressBar {
+    ProgressBar::new(0).with_style(
+        ProgressStyle::with_template(&format!(
+            "{{spinner}} {what} {{bar:30}} {{pos}}/{{len}} runs ({{elapsed}}, {{eta}} left)"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    )
+}
+
+fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
+    let out = args.out.unwrap_or_else(|| timestamped("link-sweep"));
+    let jobs = jobs_or_cores(args.jobs)?;
+    let progress = runs_bar("link sweep");
     let results = launch::experiment::link_sweep(&args.file, &out, jobs, &progress)
         .with_context(|| format!("yamor experiment link-sweep {}", args.file.display()))?;
     let runs: usize = results.iter().map(|c| c.runs.len()).sum();
     println!(
         "{} cells, {runs} runs; results.csv, report.md and plots in {}",
         results.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn table2(args: launch::cli::Table2Args) -> Result<()> {
+    use launch::experiment::table2::{Table2, run_table2, table::markdown_table};
+    let context = || format!("yamor experiment table2 {}", args.file.display());
+    let mut table = Table2::load(&args.file)
+        .and_then(|t| t.with(args.seeds, args.minutes))
+        .with_context(context)?;
+    table.file.keep_telemetry |= args.keep_telemetry;
+    let out = args.out.unwrap_or_else(|| timestamped("table2"));
+    let jobs = jobs_or_cores(args.jobs)?;
+    let started = std::time::Instant::now();
+    let progress = runs_bar("table2");
+    let results = run_table2(&table, &out, jobs, &progress).with_context(context)?;
+    println!("{}", markdown_table(&results.runs));
+    for figure in &results.missing_figures {
+        println!("left out {figure}: the random start's seed 1 did not end");
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let simulated: f64 = results.runs.iter().map(|r| r.summary.minutes).sum();
+    let run_walls: f64 = results.runs.iter().map(|r| r.wall).sum();
+    println!(
+        "{} runs on {jobs} threads in {wall:.0} s wall: {simulated:.0} simulated minutes, \
+         {:.2} wall s per simulated minute, {:.2}x parallel speed-up (sum of the runs' wall \
+         times / wall); table2.md, table2.csv, runs.csv and the figures in {}",
+        results.runs.len(),
+        wall / simulated.max(1e-9),
+        run_walls / wall.max(1e-9),
         out.display()
     );
     Ok(())

@@ -136,7 +136,7 @@ impl Plot {
                     color.stroke_width(s.width),
                 ))
                 .map_err(e)?;
-            if text {
+            if text && !s.name.is_empty() {
                 drawn.label(s.name.as_str()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
                 });

@@ -1,15 +1,19 @@
-//! Experiments: `yamor experiment link-sweep`, the CPG and the gait under emulated Bluetooth
-//! latency and loss.
+//! Experiments over many in-process runs, in parallel ([`jobs`]):
+//! - `yamor experiment link-sweep`, the CPG and the gait under emulated Bluetooth latency and loss;
+//! - `yamor experiment table2` ([`table2`]), the paper's Table II and its figures.
 //!
+//! The link sweep:
 //! - [`sweep`]: the sweep file, its grid of link settings, and the parallel runner (in-process
 //!   simulations, a work queue over `std::thread::scope`);
 //! - [`metrics`]: what one run measured (phase-lock error, time to lock, speed);
 //! - [`output`]: `results.csv` and `report.md`; [`plot`]: heatmaps as PNG and SVG.
 
+pub mod jobs;
 pub mod metrics;
 pub mod output;
 pub mod plot;
 pub mod sweep;
+pub mod table2;
 
 pub use sweep::{CellResult, RunResult, Sweep, SweepError, SweepFile, Variant, run_sweep};
 

@@ -18,6 +18,7 @@
 //! chain that loses every message in the bad state: r = 1 / burst_length and
 //! p = loss * r / (1 - loss).
 
+use super::jobs::run_parallel;
 use super::metrics::PhaseLock;
 use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
@@ -26,8 +27,6 @@ use protocol::Robot;
 use protocol::link::{GilbertElliott, LinkPlan, LinkSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// How the loss of a cell is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -358,29 +357,9 @@ pub fn run_sweep(
     let work: Vec<(usize, u64)> = (0..sweep.cells.len())
         .flat_map(|c| sweep.file.seeds.iter().map(move |&s| (c, s)))
         .collect();
-    progress.set_length(work.len() as u64);
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<RunResult, SweepError>>>> =
-        Mutex::new((0..work.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.clamp(1, work.len().max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&(cell, seed)) = work.get(i) else {
-                        break;
-                    };
-                    let result = run_one(sweep, cell, seed);
-                    if let Ok(mut all) = results.lock() {
-                        all[i] = Some(result);
-                    }
-                    progress.inc(1);
-                }
-            });
-        }
+    let all = run_parallel(&work, jobs, progress, |&(cell, seed)| {
+        run_one(sweep, cell, seed)
     });
-    progress.finish_and_clear();
-    let all = results.into_inner().unwrap_or_else(|e| e.into_inner());
     let mut cells: Vec<CellResult> = sweep
         .cells
         .iter()
@@ -389,7 +368,7 @@ pub fn run_sweep(
             runs: Vec::new(),
         })
         .collect();
-    for result in all.into_iter().flatten() {
+    for result in all {
         let run = result?;
         cells[run.cell].runs.push(run);
     }
