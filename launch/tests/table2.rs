@@ -97,6 +97,7 @@ fn table2_with_a_tiny_budget_writes_the_table_the_csvs_and_the_figures() {
     for figure in [
         "fig4-cpg",
         "fig5-optimum",
+        "fig5-best",
         "fig6-parameters",
         "fig6-fitness",
     ] {

@@ -35,25 +35,52 @@ fn minutes(tick: u64) -> f64 {
     tick as f64 * TICK / 60.0
 }
 
-/// The current optimum of a run over simulated minutes: the initial speed, the current optimum
-/// after each completed iteration, and the speed after Powell at the end.
-pub fn optimum_track(run: &RunOutcome) -> Vec<(f64, f64)> {
+/// What Fig. 5 plots after each iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fig5Line {
+    /// The current optimum, as the paper's Fig. 5 (it may drop: re-evaluation).
+    CurrentOptimum,
+    /// The best fitness of any evaluation so far (never drops).
+    BestSoFar,
+}
+
+impl Fig5Line {
+    /// Its value after an iteration.
+    fn after(self, it: &master_node::IterationRecord) -> f64 {
+        match self {
+            Fig5Line::CurrentOptimum => it.speed_end,
+            Fig5Line::BestSoFar => it.best,
+        }
+    }
+
+    /// Its value at the end of the run.
+    fn at_end(self, run: &RunOutcome) -> Option<f64> {
+        match self {
+            Fig5Line::CurrentOptimum => Some(run.summary.speed_after_powell),
+            Fig5Line::BestSoFar => run.evaluations.last().map(|e| e.best),
+        }
+    }
+}
+
+/// `line` of a run over simulated minutes: the initial speed, the value after each completed
+/// iteration, and the value at the end of the run.
+pub fn fig5_track(run: &RunOutcome, line: Fig5Line) -> Vec<(f64, f64)> {
     let mut points = Vec::new();
     if let Some(first) = run.evaluations.first() {
         points.push((minutes(first.ended), run.summary.initial_speed));
     }
     for it in &run.iterations {
-        points.push((minutes(it.ended), it.speed_end));
+        points.push((minutes(it.ended), line.after(it)));
     }
-    if let Some(last) = run.evaluations.last() {
-        points.push((minutes(last.ended), run.summary.speed_after_powell));
+    if let (Some(last), Some(end)) = (run.evaluations.last(), line.at_end(run)) {
+        points.push((minutes(last.ended), end));
     }
     points
 }
 
-/// Fig. 5: every random-start run's current optimum; dashed, the mean initial speed, the mean
-/// optimum after two iterations and the evolved gait's mean speed.
-pub fn fig5(runs: &[RunOutcome]) -> Plot {
+/// Fig. 5: `line` of every random-start run; dashed, the mean initial speed, the mean of `line`
+/// after two iterations and the evolved gait's mean speed.
+pub fn fig5(runs: &[RunOutcome], line: Fig5Line) -> Plot {
     let random: Vec<&RunOutcome> = runs_of(runs, Row::Random).collect();
     let series = random
         .iter()
@@ -61,7 +88,7 @@ pub fn fig5(runs: &[RunOutcome]) -> Plot {
         .map(|(i, r)| Series {
             name: format!("seed {}", r.seed),
             color: color(i),
-            points: optimum_track(r),
+            points: fig5_track(r, line),
             width: 2,
         })
         .collect();
@@ -71,7 +98,7 @@ pub fn fig5(runs: &[RunOutcome]) -> Plot {
     }
     let after_two: Vec<f64> = random
         .iter()
-        .filter_map(|r| r.iterations.get(1).map(|i| i.speed_end))
+        .filter_map(|r| r.iterations.get(1).map(|i| line.after(i)))
         .collect();
     if let Some(s) = Stat::of(&after_two) {
         references.push((s.mean, (31, 119, 180)));
@@ -79,9 +106,12 @@ pub fn fig5(runs: &[RunOutcome]) -> Plot {
     if let Some(s) = stat(runs, Row::Evolved, &QUANTITIES[0]) {
         references.push((s.mean, (44, 160, 44)));
     }
+    let what = match line {
+        Fig5Line::CurrentOptimum => "current optimum",
+        Fig5Line::BestSoFar => "best fitness so far",
+    };
     Plot {
-        title: "Fig. 5: online optimisation from scratch, current optimum after each iteration"
-            .into(),
+        title: format!("Fig. 5: online optimisation from scratch, {what} after each iteration"),
         x: "simulated time (min)".into(),
         y: "speed (m/s)".into(),
         series,
@@ -241,7 +271,8 @@ pub fn write_figures(
     window: f64,
     dir: &Path,
 ) -> Result<Vec<&'static str>, Table2Error> {
-    fig5(runs).write(dir, "fig5-optimum")?;
+    fig5(runs, Fig5Line::CurrentOptimum).write(dir, "fig5-optimum")?;
+    fig5(runs, Fig5Line::BestSoFar).write(dir, "fig5-best")?;
     let mut missing = Vec::new();
     match runs.iter().find(|r| r.row == Row::Random && r.seed == 1) {
         Some(run) => {

@@ -278,7 +278,8 @@ pub fn write_report(
            minutes, every run from a random start (the first point is the initial speed, the last \
            the speed after Powell). Dashed: the mean initial speed (red), the mean current \
            optimum after two iterations (blue, runs that completed two) and the mean speed of the \
-           evolved gait (green, the evolved row's initial speed).\n\
+           evolved gait (green, the evolved row's initial speed). `fig5-best`: the same with the \
+           best fitness of any evaluation so far, which never drops.\n\
          - `fig6-parameters` and `fig6-fitness`: one run from a random start (seed 1): every CPG \
            parameter over simulated minutes, and the current (thin) and best (bold) fitness.\n\
          - `fig4-cpg`: the oscillators' states x of the same run over its first seconds, one \
