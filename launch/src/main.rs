@@ -470,19 +470,16 @@ fn table2(args: launch::cli::Table2Args) -> Result<()> {
     let jobs = jobs_or_cores(args.jobs)?;
     let started = std::time::Instant::now();
     let progress = runs_bar("table2");
-    let results = run_table2(&table, &out, jobs, &progress).with_context(context)?;
-    println!("{}", markdown_table(&results.runs));
-    for figure in &results.missing_figures {
-        println!("left out {figure}: the random start's seed 1 did not end");
-    }
+    let runs = run_table2(&table, &out, jobs, &progress).with_context(context)?;
+    println!("{}", markdown_table(&runs));
     let wall = started.elapsed().as_secs_f64();
-    let simulated: f64 = results.runs.iter().map(|r| r.summary.minutes).sum();
-    let run_walls: f64 = results.runs.iter().map(|r| r.wall).sum();
+    let simulated: f64 = runs.iter().map(|r| r.summary.minutes).sum();
+    let run_walls: f64 = runs.iter().map(|r| r.wall).sum();
     println!(
         "{} runs on {jobs} threads in {wall:.0} s wall: {simulated:.0} simulated minutes, \
          {:.2} wall s per simulated minute, {:.2}x parallel speed-up (sum of the runs' wall \
          times / wall); table2.md, table2.csv, runs.csv and the figures in {}",
-        results.runs.len(),
+        runs.len(),
         wall / simulated.max(1e-9),
         run_walls / wall.max(1e-9),
         out.display()

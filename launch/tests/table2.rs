@@ -19,9 +19,7 @@ fn table(seeds: u64, minutes: f64) -> Table2 {
 }
 
 fn run(table: &Table2, out: &Path, jobs: usize) -> Vec<RunOutcome> {
-    run_table2(table, out, jobs, &indicatif::ProgressBar::hidden())
-        .expect("every run ends")
-        .runs
+    run_table2(table, out, jobs, &indicatif::ProgressBar::hidden()).expect("every run ends")
 }
 
 /// Width, height and number of distinct colours of a PNG.

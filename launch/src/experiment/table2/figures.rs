@@ -264,23 +264,15 @@ pub fn fig4(run: &RunOutcome, window: f64) -> Result<Plot, Table2Error> {
     })
 }
 
-/// Writes the figures into `dir`. Fig. 4 and Fig. 6 use the random start's first seed; without it
-/// (the run failed) they are left out and named in the returned list.
-pub fn write_figures(
-    runs: &[RunOutcome],
-    window: f64,
-    dir: &Path,
-) -> Result<Vec<&'static str>, Table2Error> {
+/// Writes the figures into `dir`. Fig. 4 and Fig. 6 show the random start's first seed; without
+/// it (the run failed, and the report names it) they are left out.
+pub fn write_figures(runs: &[RunOutcome], window: f64, dir: &Path) -> Result<(), Table2Error> {
     fig5(runs, Fig5Line::CurrentOptimum).write(dir, "fig5-optimum")?;
     fig5(runs, Fig5Line::BestSoFar).write(dir, "fig5-best")?;
-    let mut missing = Vec::new();
-    match runs.iter().find(|r| r.row == Row::Random && r.seed == 1) {
-        Some(run) => {
-            fig6_parameters(run).write(dir, "fig6-parameters")?;
-            fig6_fitness(run).write(dir, "fig6-fitness")?;
-            fig4(run, window)?.write(dir, "fig4-cpg")?;
-        }
-        None => missing.extend(["fig6-parameters", "fig6-fitness", "fig4-cpg"]),
+    if let Some(run) = runs.iter().find(|r| r.row == Row::Random && r.seed == 1) {
+        fig6_parameters(run).write(dir, "fig6-parameters")?;
+        fig6_fitness(run).write(dir, "fig6-fitness")?;
+        fig4(run, window)?.write(dir, "fig4-cpg")?;
     }
-    Ok(missing)
+    Ok(())
 }

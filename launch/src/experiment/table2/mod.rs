@@ -56,25 +56,16 @@ pub enum Table2Error {
     RunsFailed { failed: Vec<String>, total: usize },
 }
 
-/// What the table's runs gave.
-#[derive(Debug, Clone)]
-pub struct Table2Results {
-    /// Every run that ended, by row and seed.
-    pub runs: Vec<RunOutcome>,
-    /// Figures left out (their run failed).
-    pub missing_figures: Vec<&'static str>,
-}
-
 /// Runs `table` on `jobs` threads into `out` (which must not hold a table2 run yet) and writes `table2.toml` (the file as run),
-/// `table2.md`, `table2.csv`, `runs.csv` and the figures. A run that fails does not stop the
-/// others: the table is written from those that ended, then the failures are returned as
-/// [`Table2Error::RunsFailed`].
+/// `table2.md`, `table2.csv`, `runs.csv` and the figures; returns every run. A run that fails
+/// does not stop the others: the table and the figures are written from those that ended, then
+/// the failures are returned as [`Table2Error::RunsFailed`].
 pub fn run_table2(
     table: &Table2,
     out: &Path,
     jobs: usize,
     progress: &ProgressBar,
-) -> Result<Table2Results, Table2Error> {
+) -> Result<Vec<RunOutcome>, Table2Error> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |e: std::io::Error| Table2Error::Write {
@@ -119,15 +110,12 @@ pub fn run_table2(
     table::write_table_csv(&runs, out)?;
     table::write_runs_csv(&runs, out)?;
     table::write_report(table, &runs, &failed, out)?;
-    let missing_figures = figures::write_figures(&runs, table.file.trajectory_window, out)?;
+    figures::write_figures(&runs, table.file.trajectory_window, out)?;
     if !failed.is_empty() {
         return Err(Table2Error::RunsFailed {
             failed,
             total: work.len(),
         });
     }
-    Ok(Table2Results {
-        runs,
-        missing_figures,
-    })
+    Ok(runs)
 }
