@@ -32,6 +32,7 @@
 mod assemble;
 mod config;
 mod core;
+mod csv_rows;
 mod error;
 pub mod faults;
 mod layout;

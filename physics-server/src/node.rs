@@ -216,13 +216,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             }
             waited[i] = false;
             misses[i] = 0;
-            let how = Detection::DeadNode;
-            let event = if i < roll.modules {
-                core.fail(i, scenario.faults.policy);
-                FaultEvent::ModuleFailed { module: i, how }
-            } else {
-                FaultEvent::MasterGone { how }
-            };
+            let event = participant_failed(&mut core, &roll, i, &scenario, Detection::DeadNode);
             log.record(k, event, &names).map_err(&fault_error)?;
         }
         for s in roll.senders() {
@@ -266,12 +260,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                         "missed {MAX_MISSES} deadlines in a row: no longer waited for"
                     );
                     let how = Detection::MissedDeadlines;
-                    let event = if i < roll.modules {
-                        core.fail(i, scenario.faults.policy);
-                        FaultEvent::ModuleFailed { module: i, how }
-                    } else {
-                        FaultEvent::MasterGone { how }
-                    };
+                    let event = participant_failed(&mut core, &roll, i, &scenario, how);
                     log.record(k, event, &names).map_err(&fault_error)?;
                 }
             }
@@ -325,6 +314,23 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             message,
         })?;
     Ok(summary)
+}
+
+/// Participant slot `i` (a module, or the master after the modules) failed, detected `how`: a
+/// module's servo takes the scenario's dead-servo policy. Returns the event to log.
+fn participant_failed(
+    core: &mut ServerCore,
+    roll: &Roll,
+    i: usize,
+    scenario: &Scenario,
+    how: Detection,
+) -> FaultEvent {
+    if i < roll.modules {
+        core.fail(i, scenario.faults.policy);
+        FaultEvent::ModuleFailed { module: i, how }
+    } else {
+        FaultEvent::MasterGone { how }
+    }
 }
 
 fn publish_tick(

@@ -14,6 +14,7 @@
 //! hinge axis. Numbers are the physics engine's f32 values in Rust's shortest round-trip form, so
 //! equal files mean bit-equal runs.
 
+use crate::csv_rows::CsvRows;
 use crate::telemetry::TelemetryRow;
 use protocol::Robot;
 use protocol::message::Tick;
@@ -30,15 +31,13 @@ const FLUSH_EVERY: u64 = 5;
 
 /// Writes `poses.csv`: every `interval`-th tick's part poses.
 pub struct PoseWriter<W: Write> {
-    out: W,
+    csv: CsvRows<W>,
     interval: Tick,
-    line: String,
-    rows: u64,
 }
 
 impl<W: Write> PoseWriter<W> {
     /// Writes the header for `robot`; rows will be written every `interval` ticks (at least 1).
-    pub fn new(mut out: W, robot: &Robot, interval: Tick) -> io::Result<Self> {
+    pub fn new(out: W, robot: &Robot, interval: Tick) -> io::Result<Self> {
         let mut header = String::from("t");
         for m in &robot.modules {
             for part in PART_NAMES {
@@ -47,12 +46,9 @@ impl<W: Write> PoseWriter<W> {
                 }
             }
         }
-        writeln!(out, "{header}")?;
         Ok(PoseWriter {
-            out,
+            csv: CsvRows::new(out, &header, FLUSH_EVERY)?,
             interval: interval.max(1),
-            line: String::new(),
-            rows: 0,
         })
     }
 
@@ -62,28 +58,20 @@ impl<W: Write> PoseWriter<W> {
         if !row.tick.is_multiple_of(self.interval) {
             return Ok(());
         }
-        self.line.clear();
-        // Writing into a String cannot fail.
-        let _ = write!(self.line, "{}", row.time);
+        let line = self.csv.start();
+        let _ = write!(line, "{}", row.time);
         for pose in &row.parts {
             // The engine works in f32: its values print shorter and exactly as f32.
             for v in pose.position.iter().chain(&pose.orientation) {
-                let _ = write!(self.line, ",{}", *v as f32);
+                let _ = write!(line, ",{}", *v as f32);
             }
         }
-        self.line.push('\n');
-        self.out.write_all(self.line.as_bytes())?;
-        self.rows += 1;
-        if self.rows.is_multiple_of(FLUSH_EVERY) {
-            self.out.flush()?;
-        }
-        Ok(())
+        self.csv.end()
     }
 
     /// Flushes and returns the writer.
-    pub fn finish(mut self) -> io::Result<W> {
-        self.out.flush()?;
-        Ok(self.out)
+    pub fn finish(self) -> io::Result<W> {
+        self.csv.finish()
     }
 }
 

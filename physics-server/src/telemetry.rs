@@ -1,5 +1,6 @@
 //! The per-tick telemetry record and its CSV file.
 
+use crate::csv_rows::CsvRows;
 use protocol::Robot;
 use protocol::message::Tick;
 use protocol::pose::Pose;
@@ -57,16 +58,14 @@ const FLUSH_EVERY: u64 = 10;
 /// until it has received one).
 /// Numbers are written in Rust's shortest round-trip form, so equal files mean bit-equal runs.
 pub struct TelemetryWriter<W: Write> {
-    out: W,
+    csv: CsvRows<W>,
     oscillators: Vec<usize>,
     children: Vec<usize>,
-    line: String,
-    rows: u64,
 }
 
 impl<W: Write> TelemetryWriter<W> {
     /// Writes the header for `robot`.
-    pub fn new(mut out: W, robot: &Robot) -> io::Result<Self> {
+    pub fn new(out: W, robot: &Robot) -> io::Result<Self> {
         let oscillators: Vec<usize> = (0..robot.len())
             .filter(|&i| robot.modules[i].has_oscillator())
             .collect();
@@ -83,54 +82,43 @@ impl<W: Write> TelemetryWriter<W> {
         for &i in &children {
             header.push_str(&format!(",{}.parent_age", robot.modules[i].id));
         }
-        writeln!(out, "{header}")?;
         Ok(TelemetryWriter {
-            out,
+            csv: CsvRows::new(out, &header, FLUSH_EVERY)?,
             oscillators,
             children,
-            line: String::new(),
-            rows: 0,
         })
     }
 
     /// Appends one row.
     pub fn write(&mut self, row: &TelemetryRow) -> io::Result<()> {
         use std::fmt::Write as _;
-        self.line.clear();
+        let line = self.csv.start();
         let p = row.root.position;
         let q = row.root.orientation;
-        // Writing into a String cannot fail.
         let _ = write!(
-            self.line,
+            line,
             "{},{},{},{},{},{},{},{}",
             row.time, p[0], p[1], p[2], q[0], q[1], q[2], q[3]
         );
         for (t, a) in row.targets.iter().zip(&row.angles) {
-            let _ = write!(self.line, ",{t},{a}");
+            let _ = write!(line, ",{t},{a}");
         }
         for &i in &self.oscillators {
-            let _ = write!(self.line, ",{},{}", row.x[i], row.v[i]);
+            let _ = write!(line, ",{},{}", row.x[i], row.v[i]);
         }
         for &i in &self.children {
             match row.parent_age[i] {
-                u32::MAX => self.line.push(','),
+                u32::MAX => line.push(','),
                 age => {
-                    let _ = write!(self.line, ",{age}");
+                    let _ = write!(line, ",{age}");
                 }
             }
         }
-        self.line.push('\n');
-        self.out.write_all(self.line.as_bytes())?;
-        self.rows += 1;
-        if self.rows.is_multiple_of(FLUSH_EVERY) {
-            self.out.flush()?;
-        }
-        Ok(())
+        self.csv.end()
     }
 
     /// Flushes and returns the writer.
-    pub fn finish(mut self) -> io::Result<W> {
-        self.out.flush()?;
-        Ok(self.out)
+    pub fn finish(self) -> io::Result<W> {
+        self.csv.finish()
     }
 }
