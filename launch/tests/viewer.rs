@@ -208,15 +208,17 @@ fn the_mcap_export_reads_back_with_the_run_s_channels_counts_and_times() {
     );
 }
 
-/// Headless Chromium as the brief's CI installs it (`.ci/run`).
+/// Headless Chromium, Debian's package, as `scripts/test.sh` (the README's test command)
+/// installs it.
 const CHROMIUM: &str = "/usr/bin/chromium";
 
 /// Runs headless Chromium on `url` with `extra` flags, stdout into `stdout`, at most 90 s.
 fn chromium(url: &str, extra: &[String], stdout: &Path) {
     assert!(
         Path::new(CHROMIUM).is_file(),
-        "{CHROMIUM} is missing: the view test needs headless Chromium \
-         (apt-get install -y chromium; .ci/run installs it)"
+        "{CHROMIUM} is missing: this test drives the replay page in headless Chromium; run the \
+         tests with scripts/test.sh, which installs it, or install it yourself \
+         (apt-get install -y chromium)"
     );
     let profile = tempfile::tempdir().expect("temp dir");
     let mut child = Command::new(CHROMIUM)

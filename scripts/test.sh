@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The test command: installs what the tests need if it is missing, builds once, runs every test.
+#   scripts/test.sh [CARGO TEST ARGS...]     e.g. scripts/test.sh -- --nocapture
+# One function per prerequisite; each does nothing when its prerequisite is there already.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
+
+# apt-get as root (directly, or through sudo for a normal user), waiting up to 10 minutes for
+# another apt-get to finish.
+apt_install() {
+    local sudo=""
+    if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+    $sudo apt-get -o DPkg::Lock::Timeout=600 update
+    $sudo env DEBIAN_FRONTEND=noninteractive \
+        apt-get -o DPkg::Lock::Timeout=600 install -y "$@"
+}
+
+# The replay page's test (launch/tests/viewer.rs) drives headless Chromium: Debian's package.
+need_chromium() {
+    if [ ! -x /usr/bin/chromium ]; then
+        echo "scripts/test.sh: /usr/bin/chromium is missing; installing Debian's chromium" >&2
+        apt_install chromium
+    fi
+}
+
+# One build of everything the tests need (dependencies at opt-level 3, see Cargo.toml); the
+# cross-process tests use its binaries in target/debug.
+build() {
+    cargo build --workspace --all-targets --locked
+}
+
+run_tests() {
+    cargo test --workspace --locked "$@"
+}
+
+need_chromium
+build
+run_tests "$@"
