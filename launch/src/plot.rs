@@ -1,9 +1,9 @@
 //! Line plots as PNG and SVG (plotters, bitmap and SVG backends only).
 //!
-//! The PNG carries no text: plotters draws text into a bitmap only with a TrueType font
-//! (its `ttf` or `ab_glyph` features), and this project ships none and needs no system fonts.
-//! The SVG has the title, axis labels, tick labels and the legend (SVG text needs no font file).
-//! Both show the same lines in the same colours, listed in the SVG's legend.
+//! Both carry the same picture: title, axis labels, tick labels and the legend. The PNG's text is
+//! rasterised by plotters's `ab_glyph` feature with DejaVu Sans, which the `dejavu` crate embeds
+//! in the binary (no system fonts needed; [`register_fonts`]); the SVG names the family and
+//! leaves the drawing to the viewer.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -50,6 +50,24 @@ pub struct PlotError {
 /// Size of both images, px.
 const SIZE: (u32, u32) = (900, 560);
 
+/// The font family every plot's text names.
+pub const FONT: &str = "sans-serif";
+
+/// Registers DejaVu Sans as [`FONT`] for plotters's text layout and bitmap text, once per
+/// process. Every drawing with text needs it first (plotters's `ab_glyph` feature knows no font
+/// by itself); the embedded font always parses, so a failure here is a broken build.
+pub fn register_fonts() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let registered =
+            plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+        assert!(
+            registered.is_ok(),
+            "the embedded DejaVu Sans does not parse"
+        );
+    });
+}
+
 impl Plot {
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
         let points = || self.series.iter().flat_map(|s| s.points.iter());
@@ -77,50 +95,25 @@ impl Plot {
         ((x0, x1), (y0 - pad, y1 + pad))
     }
 
-    fn draw<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-        text: bool,
-    ) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         area.fill(&WHITE).map_err(e)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut builder = ChartBuilder::on(area);
-        builder.margin(20);
-        if text {
-            builder
-                .caption(&self.title, ("sans-serif", 22))
-                .x_label_area_size(45)
-                .y_label_area_size(65);
-        }
-        let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?;
-        let mut mesh = chart.configure_mesh();
-        if text {
-            mesh.x_desc(self.x.as_str()).y_desc(self.y.as_str());
-        } else {
-            mesh.x_labels(0).y_labels(0);
-        }
-        mesh.draw().map_err(e)?;
-        if !text {
-            // Without tick labels plotters draws no grid: a light 10 x 8 grid and a frame.
-            let grid = RGBColor(225, 225, 225).stroke_width(1);
-            for k in 1..10 {
-                let x = x0 + (x1 - x0) * f64::from(k) / 10.0;
-                chart
-                    .draw_series(LineSeries::new(vec![(x, y0), (x, y1)], grid))
-                    .map_err(e)?;
-            }
-            for k in 1..8 {
-                let y = y0 + (y1 - y0) * f64::from(k) / 8.0;
-                chart
-                    .draw_series(LineSeries::new(vec![(x0, y), (x1, y)], grid))
-                    .map_err(e)?;
-            }
-            let frame = vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)];
-            chart
-                .draw_series(LineSeries::new(frame, BLACK.stroke_width(1)))
-                .map_err(e)?;
-        }
+        let mut chart = ChartBuilder::on(area)
+            .margin(20)
+            .caption(&self.title, (FONT, 22))
+            .x_label_area_size(45)
+            .y_label_area_size(65)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc(self.x.as_str())
+            .y_desc(self.y.as_str())
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .draw()
+            .map_err(e)?;
         for &(y, (r, g, b)) in &self.references {
             let style = RGBColor(r, g, b).stroke_width(1);
             chart
@@ -136,15 +129,16 @@ impl Plot {
                     color.stroke_width(s.width),
                 ))
                 .map_err(e)?;
-            if text && !s.name.is_empty() {
+            if !s.name.is_empty() {
                 drawn.label(s.name.as_str()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
                 });
             }
         }
-        if text && self.series.iter().any(|s| !s.name.is_empty()) {
+        if self.series.iter().any(|s| !s.name.is_empty()) {
             chart
                 .configure_series_labels()
+                .label_font((FONT, 14))
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
                 .position(SeriesLabelPosition::LowerRight)
@@ -162,14 +156,15 @@ impl Plot {
             path: png.clone(),
             message,
         };
+        register_fonts();
         let mut pixels = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
         {
             let area = BitMapBackend::with_buffer(&mut pixels, SIZE).into_drawing_area();
-            self.draw(&area, false).map_err(png_error)?;
+            self.draw(&area).map_err(png_error)?;
         }
         write_png(&png, &pixels).map_err(png_error)?;
         let area = SVGBackend::new(&svg, SIZE).into_drawing_area();
-        self.draw(&area, true).map_err(|message| PlotError {
+        self.draw(&area).map_err(|message| PlotError {
             path: svg.clone(),
             message,
         })
@@ -178,11 +173,78 @@ impl Plot {
 
 /// Encodes RGB pixels of [`SIZE`] as a PNG file.
 fn write_png(path: &Path, rgb: &[u8]) -> Result<(), String> {
+    write_rgb_png(path, rgb, SIZE)
+}
+
+/// Encodes `w` x `h` RGB pixels as a PNG file.
+pub fn write_rgb_png(path: &Path, rgb: &[u8], (w, h): (u32, u32)) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), SIZE.0, SIZE.1);
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
     writer.write_image_data(rgb).map_err(|e| e.to_string())?;
     writer.finish().map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The RGB pixels of a PNG file of [`SIZE`].
+    fn pixels(path: &Path) -> Vec<u8> {
+        let decoder = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(path).expect("png"),
+        ));
+        let mut reader = decoder.read_info().expect("png header");
+        let mut buffer = vec![0; reader.output_buffer_size().expect("size")];
+        let info = reader.next_frame(&mut buffer).expect("png frame");
+        assert_eq!((info.width, info.height), SIZE);
+        buffer.truncate(info.buffer_size());
+        buffer
+    }
+
+    /// Pixels in the rectangle [x0, x1) x [y0, y1) that are clearly darker than white.
+    fn inked(rgb: &[u8], (x0, x1): (u32, u32), (y0, y1): (u32, u32)) -> usize {
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| ((y * SIZE.0 + x) * 3) as usize))
+            .filter(|&i| rgb[i..i + 3].iter().map(|&c| u32::from(c)).sum::<u32>() < 3 * 160)
+            .count()
+    }
+
+    #[test]
+    fn a_png_plot_has_its_title_axis_labels_and_legend_in_text() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let plot = Plot {
+            title: "Best fitness over the generations".into(),
+            x: "generation".into(),
+            y: "fitness (m/s)".into(),
+            series: vec![Series {
+                name: "best".into(),
+                color: (30, 90, 200),
+                points: vec![(0.0, 0.0), (1.0, 0.02), (2.0, 0.03)],
+                width: 2,
+            }],
+            references: vec![],
+        };
+        plot.write(dir.path(), "fig").expect("written");
+        let rgb = pixels(&dir.path().join("fig.png"));
+        let (w, h) = SIZE;
+        // The title sits above the plot area (margin 20 px, then the caption).
+        assert!(inked(&rgb, (w / 4, 3 * w / 4), (20, 42)) > 200, "no title");
+        // The x axis description: the bottom of the x label area, below the tick labels.
+        assert!(
+            inked(&rgb, (w / 3, 2 * w / 3), (h - 42, h - 20)) > 60,
+            "no x label"
+        );
+        // The y axis description, turned, at the left edge of the y label area.
+        assert!(inked(&rgb, (20, 42), (h / 3, 2 * h / 3)) > 60, "no y label");
+        // Tick labels left of the y axis.
+        assert!(inked(&rgb, (45, 82), (60, h - 70)) > 60, "no y tick labels");
+        // The legend box (lower right): its border and the series name.
+        assert!(
+            inked(&rgb, (w - 200, w - 25), (h - 140, h - 70)) > 60,
+            "no legend"
+        );
+    }
 }

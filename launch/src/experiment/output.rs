@@ -131,7 +131,7 @@ pub fn write_report(sweep: &Sweep, results: &[CellResult], dir: &Path) -> Result
         "# Link sweep: robot '{}'\n\n{} s per run, seeds {:?}, jitter {} ms, bursty mean burst \
          {} messages, lock threshold {} rad, phase error over the last {} s. Every link (states \
          parent -> child, master -> module, module -> master) has the cell's latency and loss.\n\n\
-         Plots: `<metric>.svg` (labelled) and `<metric>.png` (same heatmaps, no text: loss grows \
+         Plots: `<metric>.svg` and `<metric>.png`, the same labelled heatmaps (loss grows \
          downwards, latency to the right; dark = low, bright = high).\n",
         sweep.robot.name, f.duration, f.seeds, f.jitter, f.burst_length, f.lock_threshold, f.window
     );

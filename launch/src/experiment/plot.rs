@@ -1,11 +1,13 @@
-//! Heatmaps of the sweep's metrics over latency x loss, one panel per loss model, as SVG (with
-//! titles, axis labels and the value in every cell) and PNG (the same picture without text:
-//! plotters draws text in bitmaps only with a font engine, which this build leaves out).
+//! Heatmaps of the sweep's metrics over latency x loss, one panel per loss model, as SVG and PNG,
+//! the same picture in both: titles, axis labels and the value in every cell (the PNG's text in
+//! the embedded DejaVu Sans, see [`crate::plot::register_fonts`]).
 
 use super::output::{METRICS, Metric};
 use super::sweep::{CellResult, Sweep, SweepError};
+use crate::plot::{FONT, register_fonts, write_rgb_png};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 const PANEL: (u32, u32) = (440, 400);
@@ -37,7 +39,6 @@ fn draw<DB: DrawingBackend>(
     sweep: &Sweep,
     results: &[CellResult],
     metric: &Metric,
-    text: bool,
 ) -> Result<(), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(e)?;
@@ -51,7 +52,8 @@ fn draw<DB: DrawingBackend>(
     let span = if hi > lo { hi - lo } else { 1.0 };
     let f = &sweep.file;
     let panels = root.split_evenly((1, f.variants.len()));
-    let font = ("sans-serif", 13).into_font();
+    let font = (FONT, 13).into_font();
+    let centre = Pos::new(HPos::Center, VPos::Center);
     for (panel, &variant) in panels.iter().zip(&f.variants) {
         let (w, h) = panel.dim_in_pixel();
         let (l, t, r, b) = MARGIN;
@@ -75,78 +77,68 @@ fn draw<DB: DrawingBackend>(
                         fill.filled(),
                     ))
                     .map_err(e)?;
-                if text {
-                    let label = value.map_or("never".to_string(), |v| {
-                        if metric.name == "phase_error" {
-                            format!("{v:.1e}")
-                        } else {
-                            format!("{v:.3}")
-                        }
-                    });
-                    let ink = if value.is_some_and(|v| (v - lo) / span > 0.6) {
-                        BLACK
+                let label = value.map_or("never".to_string(), |v| {
+                    if metric.name == "phase_error" {
+                        format!("{v:.1e}")
                     } else {
-                        WHITE
-                    };
-                    panel
-                        .draw(&Text::new(
-                            label,
-                            (x0 + cw / 2 - 18, y0 + ch / 2 - 6),
-                            font.clone().color(&ink),
-                        ))
-                        .map_err(e)?;
-                }
+                        format!("{v:.3}")
+                    }
+                });
+                let ink = if value.is_some_and(|v| (v - lo) / span > 0.6) {
+                    BLACK
+                } else {
+                    WHITE
+                };
+                panel
+                    .draw(&Text::new(
+                        label,
+                        (x0 + cw / 2, y0 + ch / 2),
+                        font.clone().color(&ink).pos(centre),
+                    ))
+                    .map_err(e)?;
             }
         }
-        if text {
-            let title = format!("{} ({} loss)", metric.name, variant.name());
-            panel
-                .draw(&Text::new(title, (l, 18), ("sans-serif", 16).into_font()))
-                .map_err(e)?;
+        let title = format!("{} ({} loss)", metric.name, variant.name());
+        panel
+            .draw(&Text::new(title, (l, 18), (FONT, 16).into_font()))
+            .map_err(e)?;
+        panel
+            .draw(&Text::new(
+                "latency (ms) →",
+                (l + gw / 2, h as i32 - 20),
+                font.clone().color(&BLACK).pos(centre),
+            ))
+            .map_err(e)?;
+        panel
+            .draw(&Text::new("loss ↓", (6, t - 16), font.clone()))
+            .map_err(e)?;
+        for (xi, latency) in f.latency.iter().enumerate() {
             panel
                 .draw(&Text::new(
-                    "latency (ms) →",
-                    (l + gw / 2 - 40, h as i32 - 20),
-                    font.clone(),
+                    format!("{latency}"),
+                    (l + xi as i32 * cw + cw / 2, t + gh + 12),
+                    font.clone().color(&BLACK).pos(centre),
                 ))
                 .map_err(e)?;
+        }
+        for (yi, loss) in f.loss.iter().enumerate() {
             panel
-                .draw(&Text::new("loss ↓", (6, t - 16), font.clone()))
+                .draw(&Text::new(
+                    format!("{:.0} %", loss * 100.0),
+                    (l - 8, t + yi as i32 * ch + ch / 2),
+                    font.clone()
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Right, VPos::Center)),
+                ))
                 .map_err(e)?;
-            for (xi, latency) in f.latency.iter().enumerate() {
-                panel
-                    .draw(&Text::new(
-                        format!("{latency}"),
-                        (l + xi as i32 * cw + cw / 2 - 8, t + gh + 6),
-                        font.clone(),
-                    ))
-                    .map_err(e)?;
-            }
-            for (yi, loss) in f.loss.iter().enumerate() {
-                panel
-                    .draw(&Text::new(
-                        format!("{:.0} %", loss * 100.0),
-                        (12, t + yi as i32 * ch + ch / 2 - 6),
-                        font.clone(),
-                    ))
-                    .map_err(e)?;
-            }
         }
     }
     root.present().map_err(e)
 }
 
-fn write_png(path: &Path, pixels: &[u8], (w, h): (u32, u32)) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-    writer.write_image_data(pixels).map_err(|e| e.to_string())
-}
-
 /// Writes `<metric>.svg` and `<metric>.png` for every metric into `dir`.
 pub fn write_plots(sweep: &Sweep, results: &[CellResult], dir: &Path) -> Result<(), SweepError> {
+    register_fonts();
     let size = (PANEL.0 * sweep.file.variants.len() as u32, PANEL.1);
     for metric in &METRICS {
         let svg = dir.join(format!("{}.svg", metric.name));
@@ -156,15 +148,15 @@ pub fn write_plots(sweep: &Sweep, results: &[CellResult], dir: &Path) -> Result<
         };
         {
             let root = SVGBackend::new(&svg, size).into_drawing_area();
-            draw(&root, sweep, results, metric, true).map_err(error(&svg))?;
+            draw(&root, sweep, results, metric).map_err(error(&svg))?;
         }
         let png = dir.join(format!("{}.png", metric.name));
         let mut pixels = vec![0u8; (size.0 * size.1 * 3) as usize];
         {
             let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
-            draw(&root, sweep, results, metric, false).map_err(error(&png))?;
+            draw(&root, sweep, results, metric).map_err(error(&png))?;
         }
-        write_png(&png, &pixels, size).map_err(error(&png))?;
+        write_rgb_png(&png, &pixels, size).map_err(error(&png))?;
     }
     Ok(())
 }

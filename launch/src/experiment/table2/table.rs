@@ -272,8 +272,8 @@ pub fn write_report(
     }
     md.push_str(
         "\nFiles: `table2.csv` (this table), `runs.csv` (every run), `<scenario>/seed-<n>/` \
-         (every run's directory: `yamor view`, `yamor render`). Plots, each as `.svg` (labelled) \
-         and `.png` (the same lines, no text):\n\n\
+         (every run's directory: `yamor view`, `yamor render`). Plots, each as `.svg` and `.png` \
+         (the same labelled picture):\n\n\
          - `fig5-optimum`: the current optimum after each Powell iteration against simulated \
            minutes, every run from a random start (the first point is the initial speed, the last \
            the speed after Powell). Dashed: the mean initial speed (red), the mean current \
