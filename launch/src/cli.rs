@@ -5,44 +5,110 @@ use std::path::PathBuf;
 
 /// The YaMoR firmware simulator: modular robots that learn to walk.
 #[derive(Debug, Parser)]
-#[command(name = "yamor", version, about)]
+#[command(name = "yamor", version, about, after_help = EXAMPLES)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// `yamor --help`: the paper's tasks, one command each (README.md has the tour).
+const EXAMPLES: &str = "\
+Examples (the paper's tasks; README.md has the tour):
+  yamor run scenarios/quickstart.toml --out runs/quickstart   learn to walk online (Powell), a process per module
+  yamor view runs/quickstart                                  replay it in 3-D (runs/quickstart/view.html)
+  yamor experiment table2 --seeds 2 --minutes 5               Table II and Fig. 4, 5, 6 (a quick look)
+  yamor render runs/quickstart --from 10 --to 20 --frames 6   Fig. 7: a strip of snapshots and a GIF
+  yamor run scenarios/fault-limb.toml                         the failure experiment: a limb's module dies
+  yamor evolve scenarios/evolve-quick.toml --out runs/evolve  the GA: co-evolve robots and gaits
+
+Every subcommand's --help shows an example.";
+
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run a scenario (or a robot file) in one process (lockstep, in-memory bus).
+    #[command(after_help = "\
+Examples:
+  yamor sim robots/snake.toml --duration 20 --seed 3     the robot file's gait, 20 s
+  yamor sim runs/quickstart/best-robot.toml              walk a learned gait again
+  yamor sim scenarios/fault-limb.toml                    the failure experiment, in one process")]
     Sim(SimArgs),
     /// Run a scenario's online optimisation (its [optimizer] section) in one process.
+    #[command(after_help = "\
+Examples:
+  yamor optimize scenarios/optimize-eleven.toml --out runs/eleven    11 DOF, random start, Powell
+  yamor optimize scenarios/optimize-snake.toml --duration 60         a quick one
+Ends with the speed learned, the best gait (RUN/best-robot.toml) and how to see it.")]
     Optimize(SimArgs),
     /// Run a scenario as processes: one per module, a master, a physics server, over iceoryx2.
+    #[command(after_help = "\
+Examples:
+  yamor run scenarios/quickstart.toml --out runs/quickstart    the README's main job: learn to walk
+  yamor run scenarios/fault-limb.toml                          a limb's first module dies at 60 s
+  yamor run scenarios/gait-change.toml --realtime              paced to the wall clock
+Processes' logs: RUN/logs/<process>.log; the supervisor's: RUN/logs/supervisor.log.")]
     Run(RunArgs),
     /// List live runs and their processes.
+    #[command(after_help = "\
+Example:
+  yamor ps        run ids, directories and every process's pid and state")]
     Ps,
     /// Kill a module's (or the master's) process in a live run: SIGKILL, a real fault.
+    #[command(after_help = "\
+Examples (in a second terminal while `yamor run ... --out runs/quickstart` runs):
+  yamor kill runs/quickstart shoulder     the left limb's first module dies
+  yamor kill runs/quickstart master       the supervisor restarts it; it resumes its checkpoint")]
     Kill(InjectArgs),
     /// Start a killed module's (or the master's) process again in a live run.
+    #[command(after_help = "\
+Example:
+  yamor restart runs/quickstart shoulder  a new process rejoins and locks again")]
     Restart(InjectArgs),
     /// Validate robot and scenario files and say what is wrong with them.
+    #[command(after_help = "\
+Example:
+  yamor check robots/*.toml scenarios/*.toml runs/evolve/best.toml")]
     Check(CheckArgs),
     /// Measure simulation speed: physics alone against the full in-process sim.
+    #[command(after_help = "\
+Examples:
+  yamor bench                                      physics alone against the in-process sim
+  yamor bench --processes --optimize               also yamor run, and online optimisation
+  yamor bench --evolve scenarios/evolve-quick.toml genome evaluations per second")]
     Bench(BenchArgs),
     /// Co-evolve robots and their gaits with a genetic algorithm (in process, all cores).
+    #[command(after_help = "\
+Examples (the paper's Section IV):
+  yamor evolve scenarios/evolve-quick.toml --out runs/evolve
+  yamor evolve scenarios/evolve-quick.toml --resume runs/evolve     go on from the checkpoint
+  yamor optimize runs/evolve/optimize-best.toml                     then optimise the best online")]
     Evolve(EvolveArgs),
     /// Render a run: an animated GIF (run.gif) and a strip of snapshots (strip.png, as the
     /// paper's Fig. 7) from its recorded poses.
+    #[command(after_help = "\
+Example (the paper's Fig. 7):
+  yamor render runs/quickstart --from 10 --to 20 --frames 6    runs/quickstart/strip.png, run.gif")]
     Render(RenderArgs),
     /// Write a self-contained HTML page (view.html) that replays a run in 3-D.
+    #[command(after_help = "\
+Example:
+  yamor view runs/quickstart     then open runs/quickstart/view.html (view.html#t=8: paused at 8 s)")]
     View(ViewArgs),
     /// Export a run for other tools: an MCAP file (run.mcap) with telemetry, evaluations, faults
     /// and the robot as a 3-D scene.
+    #[command(after_help = "\
+Example:
+  yamor export runs/quickstart --mcap    runs/quickstart/run.mcap, for Foxglove and MCAP tools")]
     Export(ExportArgs),
     /// Experiments over many in-process runs.
-    #[command(subcommand)]
+    #[command(
+        subcommand,
+        after_help = "\
+Examples:
+  yamor experiment table2 --seeds 2 --minutes 5                 Table II, Fig. 4-6: a quick look
+  yamor experiment link-sweep experiments/tiny-sweep.toml       Bluetooth latency x loss, 2 x 2"
+    )]
     Experiment(ExperimentCommand),
 }
 
@@ -127,10 +193,18 @@ pub struct ExportArgs {
 pub enum ExperimentCommand {
     /// Sweep emulated link latency x loss (independent and bursty): phase-lock error, time to
     /// lock and speed of the robot file's gait; writes results.csv, plots and report.md.
+    #[command(after_help = "\
+Examples:
+  yamor experiment link-sweep experiments/tiny-sweep.toml --out runs/tiny    a 2 x 2 grid, seconds
+  yamor experiment link-sweep experiments/link-sweep.toml --jobs 2          the full grid")]
     LinkSweep(LinkSweepArgs),
     /// The paper's Table II: online optimisation from a random start, from the evolved gait and
     /// from the evolved gait with a limb's first module failed, several seeds each; writes
     /// table2.md and table2.csv beside the paper's numbers, runs.csv, Fig. 4, 5 and 6.
+    #[command(after_help = "\
+Examples:
+  yamor experiment table2 --seeds 2 --minutes 5 --out runs/table2-quick    a quick look
+  yamor experiment table2 --out runs/table2                                3 x 10 runs of 60 min")]
     Table2(Table2Args),
 }
 
@@ -246,4 +320,37 @@ pub struct BenchArgs {
     /// evaluation; random genomes of its GA), on one thread and on all cores.
     #[arg(long, value_name = "SPEC")]
     pub evolve: Option<PathBuf>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// Every command with its path, e.g. "yamor experiment table2".
+    fn commands(c: &clap::Command, path: &str, all: &mut Vec<(String, clap::Command)>) {
+        all.push((path.to_string(), c.clone()));
+        for sub in c.get_subcommands() {
+            commands(sub, &format!("{path} {}", sub.get_name()), all);
+        }
+    }
+
+    #[test]
+    fn yamor_help_and_every_subcommands_help_show_an_example() {
+        let mut all = Vec::new();
+        commands(&Cli::command(), "yamor", &mut all);
+        assert!(all.len() > 15, "{} commands", all.len());
+        for (path, mut command) in all {
+            let help = command.render_help().to_string();
+            let example = help
+                .lines()
+                .skip_while(|l| !l.starts_with("Example"))
+                .nth(1)
+                .unwrap_or_default();
+            assert!(
+                example.trim_start().starts_with(&path),
+                "`{path} --help` shows no example of `{path}`:\n{help}"
+            );
+        }
+    }
 }

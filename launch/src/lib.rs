@@ -8,16 +8,19 @@
 //! - [`bench`]: the speed measurements behind `yamor bench`.
 //! - [`experiment`]: `yamor experiment link-sweep`, the CPG under emulated latency and loss, and
 //!   `yamor experiment table2`, the paper's Table II and Fig. 4-6.
-//! - [`cli`]: the command line.
+//! - [`cli`]: the command line; [`console`]: logs and progress on stderr; [`outcome`]: the
+//!   last lines of a run.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
 
 pub mod bench;
 pub mod cli;
+pub mod console;
 pub mod evolve;
 pub mod experiment;
 pub mod fault_report;
 pub mod inject;
 pub mod input;
+pub mod outcome;
 pub mod plot;
 pub mod run;
 pub mod run_dir;

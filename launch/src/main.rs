@@ -2,15 +2,16 @@
 
 use anyhow::{Context, Result, bail};
 use clap::Parser;
-use indicatif::{ProgressBar, ProgressStyle};
 use launch::bench;
 use launch::cli::{
     BenchArgs, CheckArgs, Cli, Command, EvolveArgs, ExperimentCommand, ExportArgs, InjectArgs,
     RenderArgs, RunArgs, ScenarioArgs, SimArgs, ViewArgs,
 };
+use launch::console::{self, PlainEvery, Progress};
 use launch::evolve::{EvolveOptions, EvolveSpec, run_evolution};
 use launch::inject;
 use launch::input::{self, Overrides};
+use launch::outcome::Outcome;
 use launch::run::run_processes;
 use launch::sim::{run_sim, run_with_master};
 use launch::supervisor::{PsTable, list_runs, registry};
@@ -22,19 +23,9 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    // An experiment runs many optimisations at once: their per-evaluation lines would bury the
-    // progress bar (YAMOR_LOG=info brings them back).
-    let default_filter = match cli.command {
-        Command::Experiment(_) => "info,master_node::records=warn",
-        _ => "info",
-    };
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_env("YAMOR_LOG")
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default_filter)),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    // Per-evaluation and per-process lines would bury the progress and the result
+    // (YAMOR_LOG=info brings them back).
+    console::init_logging(console::DEFAULT_FILTER);
     let result = match cli.command {
         Command::Sim(args) => sim(args),
         Command::Optimize(args) => optimize(args),
@@ -72,16 +63,18 @@ fn default_out(scenario: &Scenario, out: Option<PathBuf>) -> PathBuf {
     })
 }
 
-fn progress_bar(what: &str) -> ProgressBar {
-    ProgressBar::new(0).with_style(
-        ProgressStyle::with_template(&format!(
-            "{{spinner}} {what} {{bar:30}} {{percent}}% ({{eta}} left) {{msg}}"
-        ))
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+/// The progress of a run: a bar on a terminal, else a plain line every
+/// [`console::EVALUATIONS_PER_LINE`] evaluations (or every tenth of the run).
+fn progress_bar(what: &str) -> Progress {
+    Progress::new(
+        what,
+        &format!("{{spinner}} {what} {{bar:30}} {{percent}}% ({{eta}} left) {{msg}}"),
+        PlainEvery::Evaluations(console::EVALUATIONS_PER_LINE),
     )
 }
 
-fn report(summary: &Summary, out: &Path) {
+/// The last lines of a run: a failure's effect, then what happened and what to do next.
+fn report(summary: &Summary, out: &Path, processes: Option<usize>) {
     let modules = Robot::load(&out.join("robot.toml")).map_or(0, |r| r.len());
     match launch::fault_report::write(out, modules) {
         Ok(Some(f)) => println!(
@@ -99,19 +92,7 @@ fn report(summary: &Summary, out: &Path) {
         Ok(None) => {}
         Err(e) => eprintln!("cannot write faults.toml: {e}"),
     }
-    println!(
-        "mean forward speed {:.4} m/s (settled {:.4} m/s, ground-plane {:.4} m/s) over {} s; \
-         {:.1}x real time; run directory {}",
-        summary.mean_forward_speed,
-        summary.settled_forward_speed,
-        summary.ground_speed,
-        summary.duration,
-        summary.speed_up,
-        out.display()
-    );
-    if let (Some(p50), Some(p99)) = (summary.tick_jitter_p50_ms, summary.tick_jitter_p99_ms) {
-        println!("tick jitter p50 {p50:.3} ms, p99 {p99:.3} ms");
-    }
+    println!("{}", Outcome::read(out, summary.clone(), processes));
 }
 
 fn load(file: &Path, common: &ScenarioArgs, realtime: bool) -> Result<Scenario> {
@@ -128,9 +109,11 @@ fn sim(args: SimArgs) -> Result<()> {
     let out = default_out(&scenario, args.common.out);
     tracing::info!(robot = %scenario.robot.name, modules = scenario.robot.len(), out = %out.display(), "sim");
     let scenario_file = input::is_scenario(&args.file).then_some(args.file.as_path());
-    let summary = run_sim(&scenario, scenario_file, &out, &progress_bar("sim"))
+    let progress = progress_bar("sim");
+    let summary = run_sim(&scenario, scenario_file, &out, progress.bar())
         .with_context(|| format!("yamor sim {}", args.file.display()))?;
-    report(&summary, &out);
+    progress.finish();
+    report(&summary, &out, None);
     Ok(())
 }
 
@@ -139,18 +122,11 @@ fn optimize(args: SimArgs) -> Result<()> {
     let master = master_node::setup::optimizing_master(&scenario)
         .with_context(|| format!("yamor optimize {}", args.file.display()))?;
     let out = default_out(&scenario, args.common.out);
-    let (summary, _) = run_with_master(
-        &scenario,
-        Some(&args.file),
-        &out,
-        &progress_bar("optimize"),
-        master,
-    )
-    .with_context(|| format!("yamor optimize {}", args.file.display()))?;
-    report(&summary, &out);
-    if let Ok(text) = std::fs::read_to_string(out.join("optimization.toml")) {
-        println!("{text}");
-    }
+    let progress = progress_bar("optimize");
+    let (summary, _) = run_with_master(&scenario, Some(&args.file), &out, progress.bar(), master)
+        .with_context(|| format!("yamor optimize {}", args.file.display()))?;
+    progress.finish();
+    report(&summary, &out, None);
     Ok(())
 }
 
@@ -163,17 +139,11 @@ fn run(args: RunArgs) -> Result<()> {
         out = %out.display(),
         "run"
     );
-    let result = run_processes(&scenario, &args.file, &out, &progress_bar("run"))
+    let progress = progress_bar("run");
+    let result = run_processes(&scenario, &args.file, &out, progress.bar())
         .with_context(|| format!("yamor run {}", args.file.display()))?;
-    report(&result.summary, &out);
-    println!(
-        "{} processes; logs in {}",
-        result.outcome.exits.len(),
-        out.join("logs").display()
-    );
-    if let Ok(text) = std::fs::read_to_string(out.join("optimization.toml")) {
-        println!("{text}");
-    }
+    progress.finish();
+    report(&result.summary, &out, Some(result.outcome.exits.len()));
     Ok(())
 }
 
@@ -282,16 +252,18 @@ fn evolve(args: EvolveArgs) -> Result<()> {
         out = %out.display(),
         "evolve"
     );
-    let progress = ProgressBar::new(0).with_style(
-        ProgressStyle::with_template("{spinner} {msg} {bar:30} {pos}/{len} genomes ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    let progress = Progress::new(
+        "evolve",
+        "{spinner} {msg} {bar:30} {pos}/{len} genomes ({eta} left)",
+        PlainEvery::Message,
     );
     let options = EvolveOptions {
         resume,
         stop_after: args.stop_after,
     };
-    let outcome = run_evolution(&spec, &args.spec, &out, &options, &progress)
+    let outcome = run_evolution(&spec, &args.spec, &out, &options, progress.bar())
         .with_context(|| format!("yamor evolve {}", args.spec.display()))?;
+    progress.finish();
     for s in &outcome.history {
         println!(
             "generation {:3}: best {:+.4} m/s, mean {:+.4}, worst {:+.4} ({} modules, {} DOF)",
@@ -368,13 +340,18 @@ fn render(args: RenderArgs) -> Result<()> {
         },
         out_dir: args.out,
     };
-    let bar = progress_bar("render");
+    let progress = Progress::new(
+        "render",
+        "{spinner} render {bar:30} {percent}% ({eta} left)",
+        PlainEvery::Tenth,
+    );
+    let bar = progress.bar();
     let rendered = yamor_viewer::render_run(&args.run_dir, &request, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })
     .with_context(|| format!("yamor render {}", args.run_dir.display()))?;
-    bar.finish_and_clear();
+    progress.finish();
     println!(
         "{} ({} frames at {} fps); {} (snapshots at {} s)",
         rendered.gif.display(),
@@ -435,12 +412,11 @@ fn jobs_or_cores(jobs: Option<usize>) -> Result<usize> {
     Ok(jobs)
 }
 
-fn runs_bar(what: &str) -> ProgressBar {
-    ProgressBar::new(0).with_style(
-        ProgressStyle::with_template(&format!(
-            "{{spinner}} {what} {{bar:30}} {{pos}}/{{len}} runs ({{elapsed}}, {{eta}} left)"
-        ))
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+fn runs_bar(what: &str) -> Progress {
+    Progress::new(
+        what,
+        &format!("{{spinner}} {what} {{bar:30}} {{pos}}/{{len}} runs ({{elapsed}}, {{eta}} left)"),
+        PlainEvery::Tenth,
     )
 }
 
@@ -448,8 +424,9 @@ fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
     let out = args.out.unwrap_or_else(|| timestamped("link-sweep"));
     let jobs = jobs_or_cores(args.jobs)?;
     let progress = runs_bar("link sweep");
-    let results = launch::experiment::link_sweep(&args.file, &out, jobs, &progress)
+    let results = launch::experiment::link_sweep(&args.file, &out, jobs, progress.bar())
         .with_context(|| format!("yamor experiment link-sweep {}", args.file.display()))?;
+    progress.finish();
     let runs: usize = results.iter().map(|c| c.runs.len()).sum();
     println!(
         "{} cells, {runs} runs; results.csv, report.md and plots in {}",
@@ -470,7 +447,8 @@ fn table2(args: launch::cli::Table2Args) -> Result<()> {
     let jobs = jobs_or_cores(args.jobs)?;
     let started = std::time::Instant::now();
     let progress = runs_bar("table2");
-    let runs = run_table2(&table, &out, jobs, &progress).with_context(context)?;
+    let runs = run_table2(&table, &out, jobs, progress.bar()).with_context(context)?;
+    progress.finish();
     println!("{}", markdown_table(&runs));
     let wall = started.elapsed().as_secs_f64();
     let simulated: f64 = runs.iter().map(|r| r.summary.minutes).sum();

@@ -131,6 +131,11 @@ pub fn run_processes(
     })?;
     dir.write_robot(&scenario.robot)?;
     dir.write_scenario(scenario)?;
+    // The supervisor's routine lines (every start and exit) go to the run's own log.
+    let supervisor_log = dir.path().join("logs/supervisor.log");
+    if let Err(e) = crate::console::log_run_to(&supervisor_log) {
+        tracing::warn!("cannot write {}: {e}", supervisor_log.display());
+    }
     progress.set_length(scenario.ticks());
     let done = Arc::new(AtomicBool::new(false));
     let watcher = watch_progress(dir.path().to_path_buf(), progress.clone(), done.clone());
