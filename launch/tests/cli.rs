@@ -139,7 +139,7 @@ fn check_names_the_file_module_and_field_of_malformed_robots() {
 }
 
 #[test]
-fn sim_writes_a_run_directory_and_prints_the_mean_speed() {
+fn sim_writes_a_run_directory_and_prints_the_distance_over_the_ground() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out_dir = dir.path().join("run");
     let robot = repo().join("robots/snake.toml");
@@ -157,7 +157,7 @@ fn sim_writes_a_run_directory_and_prints_the_mean_speed() {
         dir.path(),
     );
     assert!(out.status.success(), "{}", text(&out));
-    assert!(text(&out).contains("mean forward speed"), "{}", text(&out));
+    assert!(text(&out).contains("m over the ground"), "{}", text(&out));
     for file in ["run.toml", "robot.toml", "telemetry.csv", "summary.toml"] {
         assert!(out_dir.join(file).exists(), "{file} missing");
     }

@@ -101,6 +101,20 @@ impl Sandbox {
         self.wait(child, timeout)
     }
 
+    /// Runs `yamor ARGS` as a user would, with its default log filter (no `YAMOR_LOG`), stdout
+    /// and stderr piped (not a terminal), to its end, at most `timeout`.
+    pub fn yamor_as_user(&mut self, args: &[&str], timeout: Duration) -> Output {
+        let child = self
+            .command(args)
+            .env_remove("YAMOR_LOG")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("yamor starts");
+        self.children.push(child);
+        self.wait(self.children.len() - 1, timeout)
+    }
+
     /// Starts `yamor ARGS`; returns its index for [`Sandbox::wait`].
     pub fn spawn(&mut self, args: &[&str]) -> usize {
         let child = self
