@@ -195,7 +195,7 @@ fn plain_lines(bar: &ProgressBar, done: &AtomicBool, what: &str, every: PlainEve
                 } else {
                     format!(" | {message}")
                 };
-                format!("{what}: {} % ({pos}/{len}){tail}", tenth * 10)
+                format!("{what}: {} % ({pos}/{len}){tail}", pos * 100 / len.max(1))
             }),
         };
         last_tenth = last_tenth.max(tenth);

@@ -182,6 +182,20 @@ fn master_vectors_arrive_despite_half_of_them_being_lost_and_the_resends_are_cou
     }
 }
 
+/// Pixels of the PNG at `path` in [x0, x1) x [y0, y1) that are clearly darker than white.
+fn dark_pixels(path: &std::path::Path, (x0, x1): (u32, u32), (y0, y1): (u32, u32)) -> usize {
+    let file = std::fs::File::open(path).expect("png");
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .expect("png header");
+    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+    let info = reader.next_frame(&mut buf).expect("png frame");
+    (y0..y1)
+        .flat_map(|y| (x0..x1).map(move |x| ((y * info.width + x) * 3) as usize))
+        .filter(|&i| buf[i..i + 3].iter().map(|&c| u32::from(c)).sum::<u32>() < 3 * 160)
+        .count()
+}
+
 #[test]
 fn a_tiny_sweep_writes_its_csv_report_and_plots() {
     let out = tempfile::tempdir().expect("temp dir");
@@ -201,6 +215,16 @@ fn a_tiny_sweep_writes_its_csv_report_and_plots() {
     for metric in ["phase_error", "lock_time", "speed", "resends"] {
         let png = std::fs::read(out.path().join(format!("{metric}.png"))).expect("png");
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{metric}.png");
+        // The PNG has its text: the panel's title above the grid, the loss labels left of it.
+        let path = out.path().join(format!("{metric}.png"));
+        assert!(
+            dark_pixels(&path, (70, 300), (8, 34)) > 80,
+            "{metric}.png: no title"
+        );
+        assert!(
+            dark_pixels(&path, (10, 66), (60, 340)) > 40,
+            "{metric}.png: no loss labels"
+        );
         let svg = std::fs::read_to_string(out.path().join(format!("{metric}.svg"))).expect("svg");
         assert!(
             svg.contains("<svg") && svg.contains("latency (ms)"),
