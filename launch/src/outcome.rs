@@ -37,6 +37,15 @@ impl Outcome {
     }
 }
 
+/// "1 Powell iteration", "3 Powell iterations".
+fn count(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
+}
+
 /// "x3.2" for a speed that rose from `from` to `to`, if that says anything.
 fn factor(from: f64, to: f64) -> String {
     if from > 1e-4 && to.is_finite() {
@@ -63,10 +72,9 @@ impl fmt::Display for Outcome {
             )?;
             writeln!(
                 f,
-                "               {} fitness evaluations, {} Powell iterations, {:.1} simulated \
-                 minutes; {}",
-                o.fitness_evaluations,
-                o.powell_iterations,
+                "               {}, {}, {:.1} simulated minutes; {}",
+                count(o.fitness_evaluations, "fitness evaluation"),
+                count(o.powell_iterations, "Powell iteration"),
                 o.minutes,
                 if o.converged {
                     "Powell's method converged".to_string()

@@ -50,9 +50,13 @@ fn an_optimising_run_ends_by_saying_what_it_learned_where_the_best_gait_is_and_h
     );
     assert!(text.contains(&learned), "no `{learned}` in:\n{text}");
     assert!(text.contains("the root's speed over the ground"), "{text}");
+    let iterations = match summary.powell_iterations {
+        1 => "1 Powell iteration".to_string(),
+        n => format!("{n} Powell iterations"),
+    };
     let counts = format!(
-        "{} fitness evaluations, {} Powell iterations, {:.1} simulated minutes",
-        summary.fitness_evaluations, summary.powell_iterations, summary.minutes
+        "{} fitness evaluations, {iterations}, {:.1} simulated minutes",
+        summary.fitness_evaluations, summary.minutes
     );
     assert!(text.contains(&counts), "no `{counts}` in:\n{text}");
     // Where the best gait is, and the commands that show it.

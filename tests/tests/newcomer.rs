@@ -24,7 +24,7 @@ fn the_quickstart_run_ends_with_the_learned_speed_and_keeps_process_lines_in_the
     assert!(done.status.success(), "{}", text(&done));
     let stdout = String::from_utf8_lossy(&done.stdout);
     assert!(stdout.contains("Learned speed: "), "{stdout}");
-    assert!(stdout.contains("Powell iterations"), "{stdout}");
+    assert!(stdout.contains(" Powell iteration"), "{stdout}");
     assert!(
         stdout.contains(&format!("{}/best-robot.toml", out.display())),
         "{stdout}"
