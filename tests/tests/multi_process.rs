@@ -51,14 +51,14 @@ fn run_and_sim_in_lockstep_give_bit_identical_telemetry_and_poses_for_the_quadru
             pa == pb,
             "{robot}: the poses of yamor run and yamor sim differ"
         );
-        // Every process left its log; no message was refused or late.
+        // Every process left its log, the supervisor its own; no message was refused or late.
         let logs = std::fs::read_dir(run_dir.join("logs"))
             .expect("logs")
             .count();
         assert_eq!(
             logs,
-            modules + 2,
-            "one log per module, master and physics server"
+            modules + 3,
+            "one log per module, master and physics server, and the supervisor's"
         );
         let s = summary(&run_dir);
         assert!(
