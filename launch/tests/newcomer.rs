@@ -108,3 +108,30 @@ fn without_a_terminal_there_are_no_colour_codes_and_a_plain_progress_line_every_
         assert!(n >= 10 && n <= summary.fitness_evaluations, "{line}");
     }
 }
+
+#[test]
+fn ci_runs_exactly_the_readmes_test_command_and_that_command_installs_chromium_itself() {
+    let read = |file: &str| std::fs::read_to_string(repo().join(file)).expect(file);
+    let readme = read("README.md");
+    assert!(readme.contains("```sh\nscripts/test.sh\n```"), "README");
+    // .ci/run installs nothing and runs the README's command, nothing else.
+    let ci = read(".ci/run");
+    let commands: Vec<&str> = ci
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .filter(|l| !l.starts_with("set ") && !l.starts_with("cd "))
+        .collect();
+    assert_eq!(commands, ["exec scripts/test.sh"], "{ci}");
+    // The script brings Debian's chromium when /usr/bin/chromium is missing, then tests.
+    let script = read("scripts/test.sh");
+    for needed in [
+        "[ ! -x /usr/bin/chromium ]",
+        "apt_install chromium",
+        "apt-get -o DPkg::Lock::Timeout=600 update",
+        "cargo build --workspace --all-targets --locked",
+        "cargo test --workspace --locked",
+    ] {
+        assert!(script.contains(needed), "scripts/test.sh lacks `{needed}`");
+    }
+}
