@@ -246,4 +246,17 @@ pub struct BenchArgs {
     /// evaluation; random genomes of its GA), on one thread and on all cores.
     #[arg(long, value_name = "SPEC")]
     pub evolve: Option<PathBuf>,
+    /// Measure accuracy instead: the 20 s displacement of the library robots' gaits and of three
+    /// random gaits, and the servo's step and tracking, against a fine reference (8 sweeps,
+    /// 0.125 ms substeps), for today's physics and every --physics configuration.
+    #[arg(long)]
+    pub accuracy: bool,
+    /// With --accuracy: a configuration to measure beside the default, as
+    /// STEPS_PER_TICK,SUBSTEPS,SWEEPS (e.g. 1,10,6). Repeatable.
+    #[arg(
+        long = "physics",
+        value_name = "STEPS,SUBSTEPS,SWEEPS",
+        requires = "accuracy"
+    )]
+    pub physics: Vec<String>,
 }

@@ -5,12 +5,14 @@
 //! - [`run_dir`]: the run directory every run writes, and its summary.
 //! - [`evolve`]: `yamor evolve`, the genetic algorithm with in-process evaluations;
 //!   [`plot`]: PNG and SVG line plots.
-//! - [`bench`]: the speed measurements behind `yamor bench`.
+//! - [`bench`]: the speed measurements behind `yamor bench`; [`accuracy`]: its accuracy harness
+//!   (`yamor bench --accuracy`).
 //! - [`experiment`]: `yamor experiment link-sweep`, the CPG under emulated latency and loss, and
 //!   `yamor experiment table2`, the paper's Table II and Fig. 4-6.
 //! - [`cli`]: the command line.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
 
+pub mod accuracy;
 pub mod bench;
 pub mod cli;
 pub mod evolve;

@@ -316,6 +316,9 @@ fn evolve(args: EvolveArgs) -> Result<()> {
 }
 
 fn bench_command(args: BenchArgs) -> Result<()> {
+    if args.accuracy {
+        return accuracy_command(&args);
+    }
     if let Some(spec_file) = &args.evolve {
         let spec = EvolveSpec::load(spec_file)?;
         let report = bench::bench_evolve(&spec, args.repeat);
@@ -348,6 +351,36 @@ fn bench_command(args: BenchArgs) -> Result<()> {
         let report = bench::bench_processes(&scenario, &args.robot).map_err(anyhow::Error::msg)?;
         println!("{}", bench::OptimizationBenchReport(report));
     }
+    Ok(())
+}
+
+/// `yamor bench --accuracy`: today's physics and every `--physics` configuration against the
+/// reference.
+fn accuracy_command(args: &BenchArgs) -> Result<()> {
+    let robots = args
+        .robot
+        .parent()
+        .map(std::path::Path::to_path_buf)
+        .unwrap_or_default();
+    let today = physics_server::WorldConfig::default();
+    // Today's physics with the friction 0.1 % higher: how far a trajectory drifts from a change
+    // that should not matter (the chaos floor of each figure).
+    let nudged = physics_server::WorldConfig {
+        friction: today.friction * 1.001,
+        ..today
+    };
+    let mut candidates = vec![
+        ("today".to_string(), today),
+        ("today mu+0.1%".to_string(), nudged),
+    ];
+    for text in &args.physics {
+        candidates.push((text.clone(), launch::accuracy::parse_physics(text)?));
+    }
+    let seconds = launch::accuracy::DISPLACEMENT_TIME;
+    let report = launch::accuracy::measure(&robots, &candidates, seconds, &|name| {
+        eprintln!("measuring {name}")
+    })?;
+    println!("{report}");
     Ok(())
 }
 

@@ -80,6 +80,9 @@ pub struct WorldConfig {
     /// of 0.125 ms substeps: 0.275 m). Cost per tick of an 11-module robot: 220, 290, 340 and
     /// 390 us for 1, 4, 6, 8 sweeps.
     pub solver_sweeps: u32,
+    /// Warm-start the joint constraints (rapier's `warmstart_joints`): every substep starts from
+    /// the impulses of the previous one instead of from zero, so fewer sweeps converge.
+    pub warmstart_joints: bool,
     /// Gravitational acceleration, m/s^2, pointing along `-z` (standard gravity 9.81, DESIGN.md).
     pub gravity: f64,
     /// Coulomb friction coefficient between the modules and the ground, and between modules.
@@ -116,6 +119,7 @@ impl Default for WorldConfig {
             steps_per_tick: 2,
             substeps: 5,
             solver_sweeps: 6,
+            warmstart_joints: false,
             gravity: 9.81,
             friction: 1.0,
             coulomb_friction: true,

@@ -54,6 +54,7 @@ impl RobotWorld {
         params.num_solver_iterations = config.substeps as usize;
         params.num_internal_pgs_iterations = config.solver_sweeps as usize;
         params.length_unit = 1.0;
+        params.warmstart_joints = config.warmstart_joints;
         params.static_contact_softness.natural_frequency = config.ground_contact_hz as f32;
         params.friction_model = if config.coulomb_friction {
             FrictionModel::Coulomb

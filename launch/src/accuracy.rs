@@ -1,0 +1,443 @@
+//! `yamor bench --accuracy`: how far a physics configuration's answers lie from a fine reference.
+//!
+//! The firmware does not read the physics (the CPG runs open loop: DESIGN of the model in
+//! docs/model.md), so every gait's servo setpoints are recorded once, from the in-process sim,
+//! and replayed on each configuration: the configurations differ in nothing but the physics.
+//!
+//! Figures, each measured on the configuration under test and on the reference:
+//! - the root's 20 s ground-plane displacement (m) under the four library robots' gaits and three
+//!   seeded random gaits of the 11-DOF robot;
+//! - a single module's servo, body held in space, no gravity: the time to 90 % of a 1 rad step
+//!   (s, at the physics step's resolution) and the peak overshoot (rad);
+//! - the same servo tracking the CPG's sinusoid (0.5 rad, 2 s period, rate fed forward): the RMS
+//!   tracking error over 4 s after a 1 s settle (rad).
+//!
+//! The error of a figure is its distance from the reference's. [`AccuracyReport::budget`] holds
+//! the errors of [`WorldConfig::default`] at the time the budget was set: a configuration is
+//! accepted when none of its errors exceeds its budget (with a floor, [`ERROR_FLOOR`], below which
+//! differences are noise of the f32 solver rather than accuracy).
+
+use crate::simulation::{SimConfig, Simulation};
+use physics_server::{BuildError, RobotWorld, WorldConfig};
+use protocol::Robot;
+use protocol::robot::Role;
+use protocol::units::TICK;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::{PI, TAU};
+use std::path::Path;
+
+/// Simulated time of every displacement measurement of `yamor bench --accuracy`, s.
+pub const DISPLACEMENT_TIME: f64 = 20.0;
+
+/// Seeds of the random gaits.
+pub const RANDOM_GAIT_SEEDS: [u64; 3] = [1, 2, 3];
+
+/// Errors below these are not told apart from zero: 2 mm of displacement, 1 ms of rise time,
+/// 1 mrad of overshoot or tracking error.
+pub const ERROR_FLOOR: [f64; 3] = [2e-3, 1e-3, 1e-3];
+
+/// The reference: 8 Gauss-Seidel sweeps of 0.125 ms substeps (40 per 5 ms step).
+pub fn reference() -> WorldConfig {
+    WorldConfig {
+        steps_per_tick: 2,
+        substeps: 40,
+        solver_sweeps: 8,
+        ..WorldConfig::default()
+    }
+}
+
+/// One gait whose displacement is measured.
+#[derive(Debug, Clone)]
+pub struct Gait {
+    /// What it is (`snake`, `eleven random 2`, ...).
+    pub name: String,
+    /// The robot with its gait.
+    pub robot: Robot,
+}
+
+/// The gaits of the harness: `robots/{snake,crawler,quadruped,eleven}.toml` under `robots` and
+/// three seeded random gaits of eleven (every oscillator's E uniform in [0.05, pi/4] rad^2 and
+/// phi uniform in [0, 2 pi)).
+pub fn gaits(robots: &Path) -> Result<Vec<Gait>, protocol::RobotError> {
+    let mut gaits = Vec::new();
+    for name in ["snake", "crawler", "quadruped", "eleven"] {
+        let robot = Robot::load(&robots.join(format!("{name}.toml")))?;
+        gaits.push(Gait {
+            name: name.into(),
+            robot,
+        });
+    }
+    let eleven = gaits[3].robot.clone();
+    for seed in RANDOM_GAIT_SEEDS {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut robot = eleven.clone();
+        for module in &mut robot.modules {
+            if module.has_oscillator() {
+                module.energy = rng.random_range(0.05..=PI / 4.0);
+                if module.dock.is_some() && module.role == Role::Oscillating {
+                    module.phase = rng.random_range(0.0..TAU);
+                }
+            }
+        }
+        gaits.push(Gait {
+            name: format!("eleven random {seed}"),
+            robot,
+        });
+    }
+    Ok(gaits)
+}
+
+/// The setpoints (target angle, rad, and rate, rad/s) of every module for every tick of
+/// `seconds`, from the in-process sim with seed 0.
+fn record_setpoints(robot: &Robot, seconds: f64) -> Result<Vec<Vec<(f64, f64)>>, BuildError> {
+    let ticks = (seconds / TICK).round().max(1.0) as usize;
+    let mut sim = Simulation::new(robot.clone(), &SimConfig::default())?;
+    let targets: Vec<Vec<f64>> = (0..=ticks).map(|_| sim.step().targets.clone()).collect();
+    Ok((0..ticks)
+        .map(|k| {
+            targets[k]
+                .iter()
+                .zip(&targets[k + 1])
+                .map(|(&t, &next)| (t, (next - t) / TICK))
+                .collect()
+        })
+        .collect())
+}
+
+/// The root's ground-plane displacement (x, y), m, when `setpoints` are replayed under `config`.
+fn displacement(
+    robot: &Robot,
+    setpoints: &[Vec<(f64, f64)>],
+    config: &WorldConfig,
+) -> Result<[f64; 2], BuildError> {
+    let mut world = RobotWorld::build(robot, config)?;
+    let start = world.root_pose().position;
+    for tick in setpoints {
+        for (i, &(target, rate)) in tick.iter().enumerate() {
+            world.set_setpoint(i, target, rate);
+        }
+        world.step_tick();
+    }
+    let end = world.root_pose().position;
+    Ok([end[0] - start[0], end[1] - start[1]])
+}
+
+/// A single module, body held in space, no gravity, no ground.
+fn servo_bench(config: &WorldConfig) -> WorldConfig {
+    WorldConfig {
+        fixed_root: true,
+        gravity: 0.0,
+        ground: false,
+        ..*config
+    }
+}
+
+/// One module, for the servo figures.
+fn single_module() -> Robot {
+    Robot::from_toml(
+        "name = \"single\"\n[[module]]\nid = \"root\"\nenergy = 0.3\n",
+        None,
+    )
+    .expect("the single-module robot is valid")
+}
+
+/// Time to 90 % of a 1 rad step, s (the angle is read after every physics step and the crossing
+/// interpolated linearly), and the peak overshoot, rad.
+pub fn servo_step(config: &WorldConfig) -> Result<(f64, f64), BuildError> {
+    let mut config = servo_bench(config);
+    // Keep the solver step and read the angle every physics step: one step per "tick".
+    let dt = config.dt();
+    config.tick = dt;
+    config.steps_per_tick = 1;
+    let mut world = RobotWorld::build(&single_module(), &config)?;
+    let mut t90 = f64::NAN;
+    let mut peak = 0.0f64;
+    let mut previous = 0.0;
+    let steps = (0.6 / dt).round() as usize;
+    for k in 0..steps {
+        world.set_setpoint(0, 1.0, 0.0);
+        world.step_tick();
+        let angle = world.joint_angle(0);
+        if t90.is_nan() && angle >= 0.9 {
+            // Linear interpolation between the last two samples.
+            let fraction = (0.9 - previous) / (angle - previous);
+            t90 = (k as f64 + fraction) * dt;
+        }
+        previous = angle;
+        peak = peak.max(angle);
+    }
+    Ok((t90, (peak - 1.0).max(0.0)))
+}
+
+/// RMS error, rad, of the servo following `0.5 sin(pi t)` (rate fed forward) over 4 s after 1 s.
+pub fn servo_tracking(config: &WorldConfig) -> Result<f64, BuildError> {
+    let config = servo_bench(config);
+    let mut world = RobotWorld::build(&single_module(), &config)?;
+    let target = |t: f64| 0.5 * (PI * t).sin();
+    let ticks = (5.0 / config.tick).round() as usize;
+    let settle = (1.0 / config.tick).round() as usize;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for k in 0..ticks {
+        let t = k as f64 * config.tick;
+        world.set_setpoint(
+            0,
+            target(t),
+            (target(t + config.tick) - target(t)) / config.tick,
+        );
+        world.step_tick();
+        if k >= settle {
+            let e = world.joint_angle(0) - target(t + config.tick);
+            sum += e * e;
+            n += 1;
+        }
+    }
+    Ok((sum / n.max(1) as f64).sqrt())
+}
+
+/// Every figure of one configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figures {
+    /// Root displacement (x, y), m, per gait, in [`gaits`] order.
+    pub displacements: Vec<[f64; 2]>,
+    /// Time to 90 % of a 1 rad step, s.
+    pub step_t90: f64,
+    /// Peak overshoot of that step, rad.
+    pub step_overshoot: f64,
+    /// RMS tracking error, rad.
+    pub tracking_rms: f64,
+    /// Wall time of the displacement replays, s (a rough speed figure: not interleaved).
+    pub wall: f64,
+}
+
+impl Figures {
+    /// Measures `config` on `gaits`, whose setpoints are `setpoints`.
+    fn measure(
+        gaits: &[Gait],
+        setpoints: &[Vec<Vec<(f64, f64)>>],
+        config: &WorldConfig,
+    ) -> Result<Figures, BuildError> {
+        let started = std::time::Instant::now();
+        let displacements = gaits
+            .iter()
+            .zip(setpoints)
+            .map(|(g, s)| displacement(&g.robot, s, config))
+            .collect::<Result<_, _>>()?;
+        let wall = started.elapsed().as_secs_f64();
+        let (step_t90, step_overshoot) = servo_step(config)?;
+        Ok(Figures {
+            displacements,
+            step_t90,
+            step_overshoot,
+            tracking_rms: servo_tracking(config)?,
+            wall,
+        })
+    }
+
+    /// Errors against `reference`: per gait the distance between the displacements (m), then the
+    /// step's rise time (s), its overshoot (rad) and the tracking error (rad).
+    pub fn errors(&self, reference: &Figures) -> Vec<f64> {
+        let mut errors: Vec<f64> = self
+            .displacements
+            .iter()
+            .zip(&reference.displacements)
+            .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+            .collect();
+        errors.push((self.step_t90 - reference.step_t90).abs());
+        errors.push((self.step_overshoot - reference.step_overshoot).abs());
+        errors.push((self.tracking_rms - reference.tracking_rms).abs());
+        errors
+    }
+}
+
+/// The harness's answer for a set of configurations.
+#[derive(Debug, Clone)]
+pub struct AccuracyReport {
+    /// Gait names, in figure order.
+    pub gaits: Vec<String>,
+    /// The reference's figures.
+    pub reference: Figures,
+    /// Each configuration under test: its name, figures and errors.
+    pub candidates: Vec<(String, WorldConfig, Figures, Vec<f64>)>,
+}
+
+impl AccuracyReport {
+    /// Names of the error columns, in [`Figures::errors`] order.
+    pub fn error_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.gaits.iter().map(|g| format!("{g} (m)")).collect();
+        names.push("servo step t90 (s)".into());
+        names.push("servo overshoot (rad)".into());
+        names.push("servo tracking RMS (rad)".into());
+        names
+    }
+
+    /// The floor of each error, in [`Figures::errors`] order.
+    pub fn floors(&self) -> Vec<f64> {
+        let mut floors = vec![ERROR_FLOOR[0]; self.gaits.len()];
+        floors.extend([ERROR_FLOOR[1], ERROR_FLOOR[2], ERROR_FLOOR[2]]);
+        floors
+    }
+
+    /// The budget: the first candidate's errors (today's configuration), each at least its floor.
+    pub fn budget(&self) -> Vec<f64> {
+        self.candidates
+            .first()
+            .map(|(_, _, _, e)| e.iter().zip(self.floors()).map(|(e, f)| e.max(f)).collect())
+            .unwrap_or_default()
+    }
+
+    /// Whether candidate `i` keeps every error within the budget.
+    pub fn within_budget(&self, i: usize) -> bool {
+        let budget = self.budget();
+        self.candidates
+            .get(i)
+            .is_some_and(|(_, _, _, e)| e.iter().zip(&budget).all(|(e, b)| e <= b))
+    }
+}
+
+/// Measures the reference and every `(name, config)` over `seconds` of every gait
+/// ([`DISPLACEMENT_TIME`] for the harness); the first of `candidates` sets the budget.
+pub fn measure(
+    robots: &Path,
+    candidates: &[(String, WorldConfig)],
+    seconds: f64,
+    progress: &dyn Fn(&str),
+) -> Result<AccuracyReport, AccuracyError> {
+    let gaits = gaits(robots)?;
+    let setpoints = gaits
+        .iter()
+        .map(|g| record_setpoints(&g.robot, seconds))
+        .collect::<Result<Vec<_>, _>>()?;
+    progress("reference");
+    let reference = Figures::measure(&gaits, &setpoints, &reference())?;
+    let mut measured = Vec::new();
+    for (name, config) in candidates {
+        progress(name);
+        let figures = Figures::measure(&gaits, &setpoints, config)?;
+        let errors = figures.errors(&reference);
+        measured.push((name.clone(), *config, figures, errors));
+    }
+    Ok(AccuracyReport {
+        gaits: gaits.into_iter().map(|g| g.name).collect(),
+        reference,
+        candidates: measured,
+    })
+}
+
+/// Why the harness could not measure.
+#[derive(Debug, thiserror::Error)]
+pub enum AccuracyError {
+    /// A library robot did not load.
+    #[error(transparent)]
+    Robot(#[from] protocol::RobotError),
+    /// A world did not build.
+    #[error("a world of the accuracy harness did not build: {0}")]
+    Build(#[from] BuildError),
+}
+
+impl std::fmt::Display for AccuracyReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let names = self.error_names();
+        let budget = self.budget();
+        writeln!(
+            f,
+            "accuracy against the reference (8 sweeps, 0.125 ms substeps); budget = the first \
+             configuration's errors, floors {:?}",
+            ERROR_FLOOR
+        )?;
+        write!(f, "{:<28}{:>12}", "figure", "reference")?;
+        for (name, ..) in &self.candidates {
+            write!(f, "{name:>16}")?;
+        }
+        writeln!(f, "{:>12}", "budget")?;
+        let reference_values = reference_values(&self.reference);
+        for (row, name) in names.iter().enumerate() {
+            write!(f, "{name:<28}{:>12.4}", reference_values[row])?;
+            for (_, _, _, errors) in &self.candidates {
+                let mark = if errors[row] <= budget[row] { ' ' } else { '!' };
+                write!(f, "{:>15.3e}{mark}", errors[row])?;
+            }
+            writeln!(f, "{:>12.3e}", budget[row])?;
+        }
+        write!(f, "{:<40}", "total displacement error (m)")?;
+        for (_, _, _, errors) in &self.candidates {
+            write!(
+                f,
+                "{:>16.4}",
+                errors[..self.gaits.len()].iter().sum::<f64>()
+            )?;
+        }
+        writeln!(f)?;
+        write!(f, "{:<40}", "replay wall time / first")?;
+        let first = self.candidates.first().map_or(1.0, |c| c.2.wall);
+        for (_, _, figures, _) in &self.candidates {
+            write!(f, "{:>16.3}", figures.wall / first)?;
+        }
+        writeln!(f)?;
+        write!(f, "{:<40}", "within budget (no '!')")?;
+        for i in 0..self.candidates.len() {
+            write!(
+                f,
+                "{:>16}",
+                if self.within_budget(i) { "yes" } else { "no" }
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The reference's figure per row of [`AccuracyReport::error_names`]: the displacement's length.
+fn reference_values(reference: &Figures) -> Vec<f64> {
+    let mut values: Vec<f64> = reference
+        .displacements
+        .iter()
+        .map(|d| d[0].hypot(d[1]))
+        .collect();
+    values.extend([
+        reference.step_t90,
+        reference.step_overshoot,
+        reference.tracking_rms,
+    ]);
+    values
+}
+
+/// Why a `--physics` configuration was refused.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "--physics {text}: {reason} (expected STEPS_PER_TICK,SUBSTEPS,SWEEPS[,w], e.g. 1,10,6 or 1,5,2,w)"
+)]
+pub struct PhysicsArgError {
+    /// The text given.
+    pub text: String,
+    /// What is wrong with it.
+    pub reason: String,
+}
+
+/// Parses `STEPS_PER_TICK,SUBSTEPS,SWEEPS[,w]` (`w`: warm-started joints) into today's world with those solver settings.
+pub fn parse_physics(text: &str) -> Result<WorldConfig, PhysicsArgError> {
+    let err = |reason: String| PhysicsArgError {
+        text: text.into(),
+        reason,
+    };
+    let (text_numbers, warmstart_joints) = match text.strip_suffix(",w") {
+        Some(rest) => (rest, true),
+        None => (text, false),
+    };
+    let numbers: Vec<u32> = text_numbers
+        .split(',')
+        .map(|n| n.trim().parse::<u32>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| err(e.to_string()))?;
+    let [steps_per_tick, substeps, solver_sweeps] = numbers[..] else {
+        return Err(err(format!("{} numbers, not 3", numbers.len())));
+    };
+    let config = WorldConfig {
+        steps_per_tick,
+        substeps,
+        solver_sweeps,
+        warmstart_joints,
+        ..WorldConfig::default()
+    };
+    config.validate().map_err(|e| err(e.to_string()))?;
+    Ok(config)
+}
