@@ -11,6 +11,7 @@
 //!   `yamor experiment table2`, the paper's Table II and Fig. 4-6.
 //! - [`cli`]: the command line.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
+//! - [`world_figure`]: the fitness figure of a run whose world changed (`[[world.change]]`).
 
 pub mod accuracy;
 pub mod bench;
@@ -26,5 +27,6 @@ pub mod run_dir;
 pub mod sim;
 pub mod simulation;
 pub mod supervisor;
+pub mod world_figure;
 
 pub use simulation::{SimConfig, Simulation};

@@ -36,6 +36,8 @@ pub enum RunError {
     ServerFailed { status: String, log: PathBuf },
     #[error("the run ended without a summary: {0}")]
     NoSummary(String),
+    #[error(transparent)]
+    WorldFigure(#[from] crate::world_figure::WorldFigureError),
 }
 
 /// A fresh run id: wall-clock nanoseconds mixed with the process id, never 0.
@@ -153,6 +155,7 @@ pub fn run_processes(
         });
     }
     let summary = summary.map_err(RunError::NoSummary)?;
+    crate::world_figure::write(dir.path())?;
     Ok(RunResult { summary, outcome })
 }
 

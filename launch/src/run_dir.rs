@@ -4,6 +4,8 @@
 //! DIR/run.toml        what was run (command, robot file, seed, duration)
 //! DIR/robot.toml      the resolved robot (the phenotype, mirrors expanded), loadable by yamor sim
 //! DIR/scenario.toml   the resolved scenario (robot = robot.toml), what the processes load
+//! DIR/world.toml      every physical parameter in force (the scenario's [world], defaults filled)
+//! DIR/world.csv       the world changes, each at the tick it was applied (only if any)
 //! DIR/telemetry.csv   one row per tick, flushed as it is written
 //! DIR/poses.csv       every module part's world pose at the scenario's pose_rate (25 Hz)
 //! DIR/summary.toml    mean speeds and timing, written at the end
@@ -105,11 +107,16 @@ impl RunDir {
 
     /// Writes the resolved scenario to `scenario.toml`, its robot being `robot.toml` beside it:
     /// what every process of a multi-process run loads.
+    /// Also writes `world.toml`: every physical parameter in force, defaults included, and the
+    /// changes during the run.
     pub fn write_scenario(&self, scenario: &Scenario) -> Result<(), RunDirError> {
         self.write_toml(
             "scenario.toml",
             &scenario.resolved_file(Path::new("robot.toml")),
-        )
+        )?;
+        let world = scenario.world();
+        let config = physics_server::WorldConfig::from_section(&world);
+        self.write_toml("world.toml", &config.to_section(&world.changes))
     }
 
     fn write_toml<T: Serialize>(&self, name: &str, value: &T) -> Result<(), RunDirError> {

@@ -135,5 +135,11 @@ pub fn run_with_master(
         return Err(SimError::Master(e.to_string()));
     }
     records.finish(sim.master())?;
+    crate::world_figure::write(dir.path()).map_err(|e| {
+        SimError::Records(RecordError::Write {
+            path: dir.path().join("fitness.png"),
+            message: e.to_string(),
+        })
+    })?;
     Ok((summary, sim.into_master()))
 }

@@ -24,7 +24,7 @@ use protocol::Robot;
 use protocol::fault::{FailedSet, FaultSchedule};
 use protocol::link::LinkPlan;
 use protocol::message::{ParameterMessage, Tick};
-use protocol::scenario::Scenario;
+use protocol::scenario::{Scenario, WorldChange};
 use protocol::units::TICK;
 
 /// What a simulation is run with besides the robot.
@@ -41,6 +41,8 @@ pub struct SimConfig {
     pub faults: FaultSchedule,
     /// Every link's Bluetooth emulation (default: the plain bus).
     pub links: LinkPlan,
+    /// Changes of the world during the run (the scenario's `[[world.change]]`).
+    pub world_changes: Vec<WorldChange>,
 }
 
 /// A robot, its firmware and its world, advancing one tick at a time.
@@ -67,7 +69,8 @@ impl SimConfig {
     pub fn from_scenario(scenario: &Scenario) -> SimConfig {
         SimConfig {
             seed: scenario.file.seed,
-            world: WorldConfig::default(),
+            world: WorldConfig::from_section(&scenario.world()),
+            world_changes: scenario.world().changes(),
             changes: scenario
                 .parameter_changes()
                 .into_iter()
@@ -92,8 +95,10 @@ impl Simulation {
         config: &SimConfig,
         master: MasterLogic,
     ) -> Result<Simulation, BuildError> {
+        let mut core = ServerCore::new(&robot, &config.world)?;
+        core.schedule_world_changes(config.world_changes.clone());
         Ok(Simulation {
-            core: ServerCore::new(&robot, &config.world)?,
+            core,
             cpg: CpgNetwork::with_links(&robot, config.seed, &config.links),
             broadcast: Broadcast::new(&robot, &config.links),
             acks: vec![0; robot.len()],

@@ -135,6 +135,70 @@ impl Default for WorldConfig {
 }
 
 impl WorldConfig {
+    /// Today's world with the values a scenario's `[world]` section sets (validated there,
+    /// [`protocol::scenario::WorldSection::validate`]); the changes during the run are not part
+    /// of it (the physics server applies them at their ticks).
+    pub fn from_section(section: &protocol::scenario::WorldSection) -> WorldConfig {
+        let mut config = WorldConfig::default();
+        if let Some(friction) = section.friction {
+            config.friction = friction;
+        }
+        if let Some(gravity) = section.gravity {
+            config.gravity = gravity;
+        }
+        if let Some(fraction) = section.body_mass_fraction {
+            config.body_mass = fraction * protocol::geometry::MODULE_MASS;
+            config.lever_mass = (1.0 - fraction) * protocol::geometry::MODULE_MASS;
+        }
+        if let Some(hz) = section.contact_hz {
+            config.ground_contact_hz = hz;
+        }
+        if section.solver == Some(protocol::scenario::SolverProfile::Fast) {
+            config.substeps = 2;
+            config.solver_sweeps = 2;
+        }
+        if let Some(servo) = &section.servo {
+            let s = &mut config.servo;
+            s.max_torque = servo.stall_torque.unwrap_or(s.max_torque);
+            s.max_speed = servo.no_load_speed.unwrap_or(s.max_speed);
+            s.stiffness = servo.stiffness.unwrap_or(s.stiffness);
+            s.damping = servo.damping.unwrap_or(s.damping);
+        }
+        config
+    }
+
+    /// Every value of `[world]` this configuration has, defaults included, with `changes` (what
+    /// a run directory's `world.toml` records).
+    pub fn to_section(
+        &self,
+        changes: &[protocol::scenario::WorldChangeSpec],
+    ) -> protocol::scenario::WorldSection {
+        use protocol::scenario::{ServoSection, SolverProfile, WorldSection};
+        let fast = WorldConfig::from_section(&WorldSection {
+            solver: Some(SolverProfile::Fast),
+            ..WorldSection::default()
+        });
+        let solver = if (self.substeps, self.solver_sweeps) == (fast.substeps, fast.solver_sweeps) {
+            SolverProfile::Fast
+        } else {
+            SolverProfile::Paper
+        };
+        WorldSection {
+            friction: Some(self.friction),
+            gravity: Some(self.gravity),
+            body_mass_fraction: Some(self.body_mass / (self.body_mass + self.lever_mass)),
+            contact_hz: Some(self.ground_contact_hz),
+            solver: Some(solver),
+            servo: Some(ServoSection {
+                stall_torque: Some(self.servo.max_torque),
+                no_load_speed: Some(self.servo.max_speed),
+                stiffness: Some(self.servo.stiffness),
+                damping: Some(self.servo.damping),
+            }),
+            changes: changes.to_vec(),
+        }
+    }
+
     /// Length of one rapier step, s.
     pub fn dt(&self) -> f64 {
         self.tick / f64::from(self.steps_per_tick)

@@ -14,6 +14,7 @@ use crate::world::RobotWorld;
 use protocol::Robot;
 use protocol::fault::{DeadServo, FailedSet};
 use protocol::message::{SetpointMessage, Tick};
+use protocol::scenario::WorldChange;
 use protocol::units::TICK;
 
 /// The world plus the record of the tick being run.
@@ -23,6 +24,8 @@ pub struct ServerCore {
     tick: Tick,
     failed: FailedSet,
     acks: Vec<u64>,
+    /// World changes still to come, in tick order.
+    world_changes: std::collections::VecDeque<WorldChange>,
 }
 
 impl ServerCore {
@@ -38,7 +41,16 @@ impl ServerCore {
             tick: 0,
             failed: FailedSet::NONE,
             acks: vec![0; robot.len()],
+            world_changes: Default::default(),
         })
+    }
+
+    /// Schedules changes of the world (a scenario's `[[world.change]]`), in tick order: each is
+    /// applied at the start of its tick, before the state is recorded, and appears in that
+    /// tick's row ([`TelemetryRow::world_changes`]).
+    pub fn schedule_world_changes(&mut self, mut changes: Vec<WorldChange>) {
+        changes.sort_by_key(|c| c.tick);
+        self.world_changes = changes.into();
     }
 
     /// The modules held failed.
@@ -97,6 +109,22 @@ impl ServerCore {
 
     /// Starts the tick: records the state at its start.
     pub fn begin_tick(&mut self) -> &TelemetryRow {
+        self.row.world_changes.clear();
+        while let Some(change) = self
+            .world_changes
+            .front()
+            .filter(|c| c.tick <= self.tick)
+            .copied()
+        {
+            self.world_changes.pop_front();
+            if let Some(friction) = change.friction {
+                self.world.set_friction(friction);
+            }
+            if let Some(gravity) = change.gravity {
+                self.world.set_gravity(gravity);
+            }
+            self.row.world_changes.push(change);
+        }
         self.row.tick = self.tick;
         self.row.time = self.tick as f64 * TICK;
         self.row.root = self.world.root_pose();

@@ -120,7 +120,9 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let roll = Roll {
         modules: robot.len(),
     };
-    let mut core = ServerCore::new(robot, &WorldConfig::default())?;
+    let world = scenario.world();
+    let mut core = ServerCore::new(robot, &WorldConfig::from_section(&world))?;
+    core.schedule_world_changes(world.changes());
     let bus = Bus::open("physics-server", &options.bus, robot.len())?;
     let (tick_pub, tick_notify, answers, listener) = bus.server_ports()?;
     let mut records = TickRecords::create(&options.run_dir, robot, scenario.pose_interval())?;

@@ -15,6 +15,9 @@ use std::path::{Path, PathBuf};
 pub const TELEMETRY_FILE: &str = "telemetry.csv";
 /// The pose file's name in a run directory.
 pub const POSES_FILE: &str = "poses.csv";
+/// The world changes' file in a run directory: `tick,t,field,value`, one row per field a
+/// `[[world.change]]` set, written when the change is applied (absent when none was).
+pub const WORLD_FILE: &str = "world.csv";
 
 /// A record file could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -30,6 +33,8 @@ pub struct RecordsError {
 pub struct TickRecords {
     telemetry: TelemetryWriter<BufWriter<File>>,
     poses: PoseWriter<BufWriter<File>>,
+    /// `world.csv`, opened at the first world change.
+    world: Option<File>,
     dir: PathBuf,
 }
 
@@ -54,12 +59,18 @@ impl TickRecords {
         Ok(TickRecords {
             telemetry,
             poses,
+            world: None,
             dir: dir.to_path_buf(),
         })
     }
 
-    /// Records a finished tick: its telemetry row, and its poses on a pose tick.
+    /// Records a finished tick: its telemetry row, its poses on a pose tick, and the world
+    /// changes applied at its start.
     pub fn write(&mut self, row: &TelemetryRow) -> Result<(), RecordsError> {
+        if !row.world_changes.is_empty() {
+            self.write_world_changes(row)
+                .map_err(|source| self.error(WORLD_FILE, source))?;
+        }
         self.telemetry
             .write(row)
             .map_err(|source| self.error(TELEMETRY_FILE, source))?;
@@ -80,6 +91,30 @@ impl TickRecords {
             source,
         })?;
         Ok(())
+    }
+
+    /// Appends a tick's world changes to `world.csv` (created with its header at the first), each
+    /// row written whole and at once.
+    fn write_world_changes(&mut self, row: &TelemetryRow) -> std::io::Result<()> {
+        use std::io::Write;
+        if self.world.is_none() {
+            let mut file = File::create(self.dir.join(WORLD_FILE))?;
+            file.write_all(b"tick,t,field,value\n")?;
+            self.world = Some(file);
+        }
+        let Some(file) = self.world.as_mut() else {
+            return Ok(());
+        };
+        let mut text = String::new();
+        for change in &row.world_changes {
+            let fields = [("friction", change.friction), ("gravity", change.gravity)];
+            for (field, value) in fields {
+                if let Some(value) = value {
+                    text.push_str(&format!("{},{},{field},{value}\n", row.tick, row.time));
+                }
+            }
+        }
+        file.write_all(text.as_bytes())
     }
 
     fn error(&self, name: &str, source: std::io::Error) -> RecordsError {

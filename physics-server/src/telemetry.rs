@@ -29,6 +29,9 @@ pub struct TelemetryRow {
     /// Age of the parent state each module used this tick, ticks (u32::MAX: none yet, or no
     /// parent).
     pub parent_age: Vec<u32>,
+    /// The world changes applied at this tick's start (not a telemetry column: they go to
+    /// `world.csv`, see [`crate::records::TickRecords`]).
+    pub world_changes: Vec<protocol::scenario::WorldChange>,
 }
 
 impl TelemetryRow {
@@ -45,6 +48,7 @@ impl TelemetryRow {
             v: vec![0.0; n],
             parts: vec![Pose::default(); 2 * n],
             parent_age: vec![u32::MAX; n],
+            world_changes: Vec::new(),
         }
     }
 }

@@ -102,6 +102,27 @@ impl RobotWorld {
         }
     }
 
+    /// Sets the Coulomb friction coefficient of every collider (the ground's and every module
+    /// part's), so every contact pair gets `friction` (rapier averages the two).
+    pub fn set_friction(&mut self, friction: f64) {
+        if !friction.is_finite() || friction < 0.0 {
+            return;
+        }
+        for (_, collider) in self.world.colliders.iter_mut() {
+            collider.set_friction(friction as f32);
+        }
+        self.config.friction = friction;
+    }
+
+    /// Sets the gravitational acceleration, m/s^2, pointing along `-z`.
+    pub fn set_gravity(&mut self, gravity: f64) {
+        if !gravity.is_finite() {
+            return;
+        }
+        self.world.gravity = Vector::new(0.0, 0.0, -gravity as f32);
+        self.config.gravity = gravity;
+    }
+
     /// Makes a module's servo limp (no drive torque; the back-EMF damping stays) or powers it
     /// again. A powered servo follows its setpoint.
     pub fn set_limp(&mut self, module: usize, limp: bool) {

@@ -21,4 +21,9 @@ pub enum ScenarioError {
         field: &'static str,
         problem: String,
     },
+    #[error("{}: field '{}': {}", file.display(), source.field, source.problem)]
+    World {
+        file: PathBuf,
+        source: super::WorldSectionError,
+    },
 }

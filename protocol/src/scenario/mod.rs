@@ -17,9 +17,14 @@
 
 mod error;
 mod link;
+mod world;
 
 pub use error::ScenarioError;
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
+pub use world::{
+    Range, ServoSection, SolverProfile, WORLD_RANGES, WorldChange, WorldChangeSpec, WorldSection,
+    WorldSectionError,
+};
 
 use crate::fault::{FaultSchedule, FaultsSpec};
 use crate::link::LinkPlan;
@@ -77,6 +82,9 @@ pub struct ScenarioFile {
     /// Bluetooth emulation of the links (absent: the plain bus).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub link: Option<LinkSection>,
+    /// The physical world (absent: the hardware-faithful defaults; see [`WorldSection`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<WorldSection>,
 }
 
 /// Where the optimisation starts.
@@ -241,6 +249,14 @@ impl Scenario {
                 .map_err(|(name, problem)| field(name, problem))?,
             None => FaultSchedule::default(),
         };
+        if let Some(world) = &file.world {
+            world
+                .validate(file.duration)
+                .map_err(|e| ScenarioError::World {
+                    file: path.to_path_buf(),
+                    source: e,
+                })?;
+        }
         let links = match &file.link {
             None => LinkPlan::plain(file.seed),
             Some(section) => section
@@ -274,6 +290,7 @@ impl Scenario {
             optimizer: None,
             faults: None,
             link: None,
+            world: None,
         };
         Scenario::new(file, robot_path.clone(), robot, &robot_path)
     }
@@ -281,6 +298,11 @@ impl Scenario {
     /// Number of ticks the run lasts.
     pub fn ticks(&self) -> Tick {
         ((self.file.duration / TICK).round() as Tick).max(1)
+    }
+
+    /// The `[world]` section (empty when the file has none: every default).
+    pub fn world(&self) -> WorldSection {
+        self.file.world.clone().unwrap_or_default()
     }
 
     /// Ticks between two pose records (4 at the default 25 Hz).

@@ -9,6 +9,8 @@
 //! policy = "hold"                  # its servo holds the joint (the paper's "set rigid") or "limp"
 //! trajectory_window = 40.0         # Fig. 4 shows the CPG over the first this many s
 //! keep_telemetry = false           # keep telemetry.csv and poses.csv of every run, not the first's
+//! [world]                          # optional: the world of every run, as in a scenario
+//! friction = 0.8
 //! ```
 
 use super::Table2Error;
@@ -80,6 +82,10 @@ pub struct Table2File {
     /// otherwise only the first seed of each row keeps them.
     #[serde(default)]
     pub keep_telemetry: bool,
+    /// The physical world of every run, as a scenario's `[world]` section (absent: the
+    /// defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<protocol::scenario::WorldSection>,
 }
 
 fn default_seeds() -> u64 {
@@ -219,6 +225,7 @@ impl Table2 {
         let base = Scenario::for_robot(self.robot.clone(), self.robot_path.clone(), seconds, seed)
             .map_err(Table2Error::Scenario)?;
         let mut file = base.file;
+        file.world = self.file.world.clone();
         file.optimizer = Some(OptimizerSpec {
             start: match row {
                 Row::Random => OptimizerStart::Random,

@@ -1,0 +1,351 @@
+//! The `[world]` section of a scenario: the physical parameters of the simulated world, and
+//! changes to them during the run (docs/model.md, "The world and the servo").
+//!
+//! ```toml
+//! [world]
+//! friction = 1.0              # Coulomb coefficient, modules on the ground and on each other
+//! gravity = 9.81              # m/s^2
+//! body_mass_fraction = 0.7    # the body part's share of the module's 0.25 kg (the lever: rest)
+//! contact_hz = 120.0          # natural frequency of the ground contacts, Hz (contact softness)
+//! solver = "paper"            # or "fast": fewer solver iterations, for smoke tests only
+//! [world.servo]
+//! stall_torque = 0.73         # N m
+//! no_load_speed = 6.545       # rad/s
+//! stiffness = 5.0             # PD gain, N m/rad
+//! damping = 0.15              # PD gain, N m s/rad
+//! [[world.change]]
+//! time = 1200.0               # s of simulated time
+//! friction = 0.5
+//! ```
+//!
+//! Every field is optional; an absent field keeps the hardware-faithful default (the values of
+//! `physics_server::WorldConfig::default`, documented there). [`WorldSection::validate`] checks
+//! each against the range [`WORLD_RANGES`] states, with the reason for the range.
+
+use crate::message::Tick;
+use crate::units::TICK;
+use serde::{Deserialize, Serialize};
+
+/// Which solver settings the physics uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverProfile {
+    /// The accurate settings every result is computed with (10 substeps of 6 sweeps per tick).
+    #[default]
+    Paper,
+    /// 4 substeps of 2 sweeps per tick: about 3x faster and a few percent off on a snake's crawl
+    /// (`yamor bench --accuracy`). For smoke tests and quick looks, never for results.
+    Fast,
+}
+
+/// The servo of every module.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoSection {
+    /// Stall torque, N m (the drive's torque limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall_torque: Option<f64>,
+    /// No-load speed at full drive, rad/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_load_speed: Option<f64>,
+    /// Proportional gain, N m/rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<f64>,
+    /// Derivative gain, N m s/rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
+}
+
+/// A change of the world at a time of the run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldChangeSpec {
+    /// When, s of simulated time (applied at the tick nearest to it).
+    pub time: f64,
+    /// New friction coefficient.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// New gravitational acceleration, m/s^2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<f64>,
+}
+
+/// A world change due at a tick: what the physics server applies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldChange {
+    /// The tick it takes effect at: the state recorded at that tick is already under it.
+    pub tick: Tick,
+    /// New friction coefficient, if it changes.
+    pub friction: Option<f64>,
+    /// New gravity, m/s^2, if it changes.
+    pub gravity: Option<f64>,
+}
+
+/// The `[world]` section.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSection {
+    /// Coulomb friction coefficient between the modules and the ground, and between modules.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Gravitational acceleration, m/s^2 (pointing down).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<f64>,
+    /// The body part's share of a module's mass; the lever carries the rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_mass_fraction: Option<f64>,
+    /// Natural frequency of the ground contact constraints, Hz: lower is softer.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_hz: Option<f64>,
+    /// The solver profile.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverProfile>,
+    /// The servo.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub servo: Option<ServoSection>,
+    /// Changes during the run, in any order.
+    #[serde(default, rename = "change", skip_serializing_if = "Vec::is_empty")]
+    pub changes: Vec<WorldChangeSpec>,
+}
+
+/// A range a field must lie in, and why.
+#[derive(Debug, Clone, Copy)]
+pub struct Range {
+    /// The field, as written in the file.
+    pub field: &'static str,
+    /// Smallest value allowed.
+    pub min: f64,
+    /// Whether `min` itself is allowed.
+    pub min_inclusive: bool,
+    /// Largest value allowed (inclusive).
+    pub max: f64,
+    /// Why the range is what it is.
+    pub reason: &'static str,
+}
+
+impl Range {
+    fn check(&self, value: f64) -> Result<(), WorldSectionError> {
+        let above = if self.min_inclusive {
+            value >= self.min
+        } else {
+            value > self.min
+        };
+        if value.is_finite() && above && value <= self.max {
+            return Ok(());
+        }
+        let open = if self.min_inclusive { '[' } else { '(' };
+        Err(WorldSectionError {
+            field: self.field.to_string(),
+            problem: format!(
+                "{value} is outside {open}{}, {}]: {}",
+                self.min, self.max, self.reason
+            ),
+        })
+    }
+}
+
+/// The ranges of the `[world]` fields.
+pub const WORLD_RANGES: [Range; 8] = [
+    Range {
+        field: "world.friction",
+        min: 0.0,
+        min_inclusive: true,
+        max: 3.0,
+        reason: "0 is ice; rubber on concrete is about 1, and no floor grips much above 2",
+    },
+    Range {
+        field: "world.gravity",
+        min: 0.0,
+        min_inclusive: true,
+        max: 30.0,
+        reason: "from weightless to three times the Earth's",
+    },
+    Range {
+        field: "world.body_mass_fraction",
+        min: 0.05,
+        min_inclusive: true,
+        max: 0.95,
+        reason: "each part keeps at least 5 % of the mass, so no rigid body is nearly massless",
+    },
+    Range {
+        field: "world.contact_hz",
+        min: 10.0,
+        min_inclusive: true,
+        max: 500.0,
+        reason: "below 10 Hz the robot sinks into the ground; the 1 ms solver substep resolves \
+                 at most 500 Hz",
+    },
+    Range {
+        field: "world.servo.stall_torque",
+        min: 0.0,
+        min_inclusive: false,
+        max: 20.0,
+        reason: "a positive torque; 20 N m is far beyond any hobby servo of the module's size",
+    },
+    Range {
+        field: "world.servo.no_load_speed",
+        min: 0.0,
+        min_inclusive: false,
+        max: 60.0,
+        reason: "a positive speed; above 60 rad/s a lever turns more than 0.6 rad in one 10 ms \
+                 tick",
+    },
+    Range {
+        field: "world.servo.stiffness",
+        min: 0.0,
+        min_inclusive: false,
+        max: 500.0,
+        reason: "a positive gain; above 500 N m/rad the drive is stiffer than the 1 ms solver \
+                 substep resolves for a lever",
+    },
+    Range {
+        field: "world.servo.damping",
+        min: 0.0,
+        min_inclusive: true,
+        max: 50.0,
+        reason: "no negative damping; 50 N m s/rad would freeze the lever",
+    },
+];
+
+fn range(field: &str) -> &'static Range {
+    WORLD_RANGES
+        .iter()
+        .find(|r| r.field == field)
+        .expect("every world field has a range")
+}
+
+/// A `[world]` value out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {problem}")]
+pub struct WorldSectionError {
+    /// The field, as written in the file (`world.servo.stall_torque`, `world.change.time`, ...).
+    pub field: String,
+    /// What is wrong with it.
+    pub problem: String,
+}
+
+impl WorldSection {
+    /// Checks every value, and that every change lies within a run of `duration` s and changes
+    /// something. The error names the first bad field.
+    pub fn validate(&self, duration: f64) -> Result<(), WorldSectionError> {
+        let check = |field: &str, value: Option<f64>| match value {
+            Some(v) => range(field).check(v),
+            None => Ok(()),
+        };
+        check("world.friction", self.friction)?;
+        check("world.gravity", self.gravity)?;
+        check("world.body_mass_fraction", self.body_mass_fraction)?;
+        check("world.contact_hz", self.contact_hz)?;
+        if let Some(servo) = &self.servo {
+            check("world.servo.stall_torque", servo.stall_torque)?;
+            check("world.servo.no_load_speed", servo.no_load_speed)?;
+            check("world.servo.stiffness", servo.stiffness)?;
+            check("world.servo.damping", servo.damping)?;
+        }
+        for (i, change) in self.changes.iter().enumerate() {
+            let at = |field: &str, problem: String| WorldSectionError {
+                field: field.to_string(),
+                problem: format!("change #{}: {problem}", i + 1),
+            };
+            if !(change.time.is_finite() && change.time >= 0.0 && change.time < duration) {
+                return Err(at(
+                    "world.change.time",
+                    format!(
+                        "{} s is not within the run (0 to {duration} s)",
+                        change.time
+                    ),
+                ));
+            }
+            if change.friction.is_none() && change.gravity.is_none() {
+                return Err(at(
+                    "world.change",
+                    "changes nothing: give friction or gravity".into(),
+                ));
+            }
+            check("world.friction", change.friction)
+                .and_then(|()| check("world.gravity", change.gravity))
+                .map_err(|e| at(&e.field.replacen("world.", "world.change.", 1), e.problem))?;
+        }
+        Ok(())
+    }
+
+    /// The changes as the physics server applies them: at their ticks, in time order (two
+    /// changes at one tick apply in file order).
+    pub fn changes(&self) -> Vec<WorldChange> {
+        let mut changes: Vec<WorldChange> = self
+            .changes
+            .iter()
+            .map(|c| WorldChange {
+                tick: (c.time / TICK).round() as Tick,
+                friction: c.friction,
+                gravity: c.gravity,
+            })
+            .collect();
+        changes.sort_by_key(|c| c.tick);
+        changes
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<WorldSection, toml::de::Error> {
+        toml::from_str(text)
+    }
+
+    #[test]
+    fn an_empty_section_keeps_every_default_and_is_valid() {
+        let world = parse("").expect("parses");
+        assert_eq!(world, WorldSection::default());
+        assert!(world.validate(10.0).is_ok());
+    }
+
+    #[test]
+    fn every_out_of_range_value_is_refused_with_its_field_named() {
+        for (text, field) in [
+            ("friction = -0.1", "world.friction"),
+            ("friction = nan", "world.friction"),
+            ("gravity = 100.0", "world.gravity"),
+            ("body_mass_fraction = 1.0", "world.body_mass_fraction"),
+            ("contact_hz = 5.0", "world.contact_hz"),
+            ("[servo]\nstall_torque = 0.0", "world.servo.stall_torque"),
+            ("[servo]\nno_load_speed = -1.0", "world.servo.no_load_speed"),
+            ("[servo]\nstiffness = 1e9", "world.servo.stiffness"),
+            ("[servo]\ndamping = -0.5", "world.servo.damping"),
+            (
+                "[[change]]\ntime = 20.0\nfriction = 0.5",
+                "world.change.time",
+            ),
+            ("[[change]]\ntime = 1.0", "world.change"),
+            (
+                "[[change]]\ntime = 1.0\nfriction = 9.0",
+                "world.change.friction",
+            ),
+        ] {
+            let err = parse(text).expect(text).validate(10.0).expect_err(text);
+            assert_eq!(err.field, field, "{text}: {err}");
+        }
+    }
+
+    #[test]
+    fn an_unknown_field_is_refused() {
+        let err = parse("frction = 0.5").expect_err("unknown").to_string();
+        assert!(err.contains("frction"), "{err}");
+        assert!(parse("[servo]\ntorque = 1.0").is_err());
+    }
+
+    #[test]
+    fn changes_fall_on_the_nearest_tick_in_time_order() {
+        let world = parse(
+            "[[change]]\ntime = 2.004\nfriction = 0.5\n[[change]]\ntime = 1.0\ngravity = 5.0",
+        )
+        .expect("parses");
+        world.validate(10.0).expect("valid");
+        let changes = world.changes();
+        assert_eq!(changes[0].tick, 100);
+        assert_eq!(changes[0].gravity, Some(5.0));
+        assert_eq!(changes[1].tick, 200);
+        assert_eq!(changes[1].friction, Some(0.5));
+    }
+}
