@@ -54,6 +54,7 @@ impl RobotWorld {
         params.num_solver_iterations = config.substeps as usize;
         params.num_internal_pgs_iterations = config.solver_sweeps as usize;
         params.length_unit = 1.0;
+        params.warmstart_joints = config.warmstart_joints;
         params.static_contact_softness.natural_frequency = config.ground_contact_hz as f32;
         params.friction_model = if config.coulomb_friction {
             FrictionModel::Coulomb
@@ -99,6 +100,27 @@ impl RobotWorld {
         {
             servo.setpoint = Setpoint { target, rate };
         }
+    }
+
+    /// Sets the Coulomb friction coefficient of every collider (the ground's and every module
+    /// part's), so every contact pair gets `friction` (rapier averages the two).
+    pub fn set_friction(&mut self, friction: f64) {
+        if !friction.is_finite() || friction < 0.0 {
+            return;
+        }
+        for (_, collider) in self.world.colliders.iter_mut() {
+            collider.set_friction(friction as f32);
+        }
+        self.config.friction = friction;
+    }
+
+    /// Sets the gravitational acceleration, m/s^2, pointing along `-z`.
+    pub fn set_gravity(&mut self, gravity: f64) {
+        if !gravity.is_finite() {
+            return;
+        }
+        self.world.gravity = Vector::new(0.0, 0.0, -gravity as f32);
+        self.config.gravity = gravity;
     }
 
     /// Makes a module's servo limp (no drive torque; the back-EMF damping stays) or powers it
