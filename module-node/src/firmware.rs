@@ -8,7 +8,7 @@ use crate::parent::ParentView;
 use protocol::fault::{self, FailedSet};
 use protocol::geometry::HINGE_LIMIT;
 use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
-use protocol::units::{MAX_ENERGY, TAU, TICK};
+use protocol::units::{EnergyOutOfRange, TAU, TICK, check_energy};
 use protocol::{ModuleIndex, Robot, Role};
 use std::sync::Arc;
 
@@ -76,8 +76,8 @@ pub struct Outbound {
 pub enum ParameterRejected {
     #[error("parameters for module {got} delivered to module {me}")]
     WrongModule { me: ModuleIndex, got: ModuleIndex },
-    #[error("energy {0} is outside (0, pi/4]")]
-    Energy(f64),
+    #[error("parameters refused: {0}")]
+    Energy(#[from] EnergyOutOfRange),
     #[error("phase {0} is not finite")]
     Phase(f64),
 }
@@ -258,9 +258,15 @@ impl Firmware {
         out
     }
 
-    /// Keeps a parent state if it comes from the coupling source and is not older than the one
-    /// held. Returns whether it was kept.
+    /// Keeps a parent state if it comes from the coupling source, is finite and is not older than
+    /// the one held. Returns whether it was kept.
     fn accept_state(&mut self, s: StateMessage) -> bool {
+        // A NaN or infinite state (a broken sender) would make the coupling, and so this
+        // oscillator and every descendant, NaN: it is refused and counted.
+        if !(s.x.is_finite() && s.v.is_finite() && s.x.hypot(s.v).is_finite()) {
+            self.rejected += 1;
+            return false;
+        }
         // A module hears every ancestor (so that re-routing needs no new connection); it keeps
         // only its coupling source's states.
         if self.config.coupling_source != Some(s.origin as ModuleIndex) {
@@ -281,9 +287,7 @@ impl Firmware {
                 got: p.module_index(),
             });
         }
-        if !(p.energy.is_finite() && p.energy > 0.0 && p.energy <= MAX_ENERGY) {
-            return Err(ParameterRejected::Energy(p.energy));
-        }
+        check_energy(p.energy)?;
         if !p.phase.is_finite() {
             return Err(ParameterRejected::Phase(p.phase));
         }

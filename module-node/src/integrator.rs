@@ -103,11 +103,21 @@ impl Rkf45 {
             let last = t + h >= t1;
             let h_try = if last { t1 - t } else { h };
             let (y_new, err) = Self::stage(&f, t, y, h_try);
-            let ratio = (0..N)
-                .map(|i| {
-                    err[i].abs() / (self.abs_tol + self.rel_tol * y[i].abs().max(y_new[i].abs()))
-                })
-                .fold(0.0, f64::max);
+            // `f64::max` drops NaN, so a NaN error (an overflowed step) would read as no error:
+            // a step whose result is not finite has an infinite error ratio.
+            let ratio = if y_new.iter().all(|v| v.is_finite()) {
+                (0..N)
+                    .map(|i| {
+                        err[i].abs()
+                            / (self.abs_tol + self.rel_tol * y[i].abs().max(y_new[i].abs()))
+                    })
+                    .fold(
+                        0.0,
+                        |m, r| if r.is_nan() { f64::INFINITY } else { m.max(r) },
+                    )
+            } else {
+                f64::INFINITY
+            };
             let factor = if ratio > 0.0 {
                 (0.9 * ratio.powf(-0.2)).clamp(0.2, 5.0)
             } else {
@@ -218,6 +228,28 @@ mod tests {
         assert!(y.x.is_finite() && y.y.is_finite(), "{y:?}");
         // v collapses at once; x creeps towards the cycle only at d(x^2)/dt ~ -2 E / tau.
         assert!(y.y.abs() < 1e-3 && (y.x - 0.9).abs() < 0.1, "{y:?}");
+    }
+
+    #[test]
+    fn an_energy_too_small_for_the_smallest_step_fails_and_keeps_the_last_finite_state() {
+        // E = 3e-10 (below protocol::units::MIN_ENERGY): the v equation's rate ~ 5e9 / s makes
+        // even the 1e-9 s step unstable; the state must never become NaN or infinite.
+        let mut rk = Rkf45::default();
+        let mut y = Vector2::new(0.9, 0.9);
+        let mut failed = false;
+        let mut t = 0.0;
+        for _ in 0..3 {
+            let stats = rk.integrate(
+                |_, s| crate::Oscillator::derivative(3e-10, s, 0.0),
+                t,
+                t + 0.01,
+                &mut y,
+            );
+            failed |= stats.failed;
+            assert!(y.x.is_finite() && y.y.is_finite(), "{y:?}");
+            t += 0.01;
+        }
+        assert!(failed, "the integration cannot have succeeded");
     }
 
     #[test]

@@ -106,10 +106,21 @@ impl ServerCore {
     }
 
     /// Applies module `module`'s setpoint for this tick and records it.
-    /// A failed module's setpoint is ignored.
-    pub fn apply(&mut self, module: usize, setpoint: &SetpointMessage) {
+    /// A failed module's setpoint is ignored, and so is one with a NaN or infinite number (it
+    /// would reach the servo and the records): the previous setpoint stays in force, as for a
+    /// lost packet. Returns whether the setpoint was applied.
+    pub fn apply(&mut self, module: usize, setpoint: &SetpointMessage) -> bool {
         if module >= self.row.targets.len() || self.failed.contains(module) {
-            return;
+            return false;
+        }
+        let numbers = [setpoint.target, setpoint.rate, setpoint.x, setpoint.v];
+        if !numbers.iter().all(|v| v.is_finite()) {
+            tracing::warn!(
+                module,
+                ?setpoint,
+                "setpoint with a non-finite number ignored"
+            );
+            return false;
         }
         self.world
             .set_setpoint(module, setpoint.target, setpoint.rate);
@@ -118,6 +129,7 @@ impl ServerCore {
         self.row.v[module] = setpoint.v;
         self.row.parent_age[module] = setpoint.parent_age;
         self.acks[module] = setpoint.master_seq;
+        true
     }
 
     /// The newest master sequence number each module reported in the last setpoint applied (0:

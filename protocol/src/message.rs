@@ -53,7 +53,7 @@ pub struct SetpointMessage {
 pub struct ParameterMessage {
     /// The module addressed.
     pub module: u32,
-    /// E, rad^2, in (0, pi/4].
+    /// E, rad^2, in [1e-3, pi/4] (`units::check_energy`; the firmware refuses others).
     pub energy: f64,
     /// phi, rad: phase difference to the parent oscillator.
     pub phase: f64,

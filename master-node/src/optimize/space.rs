@@ -12,9 +12,10 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 use thiserror::Error;
 
-/// Smallest energy the optimiser sets, rad^2 (amplitude sqrt(1e-3) = 0.032 rad). The CPG needs
-/// E > 0; this keeps a line search from driving a module to a standstill it cannot leave.
-pub const MIN_ENERGY: f64 = 1e-3;
+/// Smallest energy the optimiser sets, rad^2 (amplitude sqrt(1e-3) = 0.032 rad): the protocol's
+/// lower bound for every E (`protocol::units::MIN_ENERGY` says why). It also keeps a line search
+/// from driving a module to a standstill it cannot leave.
+pub use protocol::units::MIN_ENERGY;
 
 /// Which CPG parameter a gene is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

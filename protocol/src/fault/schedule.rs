@@ -121,13 +121,26 @@ impl FaultSchedule {
                     at(format!("{} s is not within the run", k.time)),
                 ));
             }
-            if let Some(r) = k.restart
-                && !(within(r) && r > k.time)
-            {
-                return Err((
-                    "faults.kill.restart",
-                    at(format!("{r} s is not after the death and within the run")),
-                ));
+            if let Some(r) = k.restart {
+                if !(within(r) && r > k.time) {
+                    return Err((
+                        "faults.kill.restart",
+                        at(format!("{r} s is not after the death and within the run")),
+                    ));
+                }
+                // Times are rounded to 10 ms ticks. A death and a rejoin in one tick have no
+                // order (the server may or may not see the old process die before the new one
+                // answers), so the two runners could differ: the rejoin must be a later tick.
+                if ticks(r) <= ticks(k.time) {
+                    return Err((
+                        "faults.kill.restart",
+                        at(format!(
+                            "{r} s falls in the same 10 ms tick as the death at {} s; a restart \
+                             must be at least one tick ({TICK} s) after its kill",
+                            k.time
+                        )),
+                    ));
+                }
             }
             if modules[m].is_some() {
                 return Err(("faults.kill.module", at("killed twice".into())));

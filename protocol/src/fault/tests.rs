@@ -135,6 +135,25 @@ fn the_schedule_names_the_field_of_a_bad_kill() {
 }
 
 #[test]
+fn a_restart_in_the_same_tick_as_its_kill_is_refused() {
+    let r = chain();
+    for restart in ["5.001", "5.004"] {
+        let text = format!("[[kill]]\ntime = 5.0\nmodule = \"a\"\nrestart = {restart}\n");
+        let e = FaultSchedule::new(&spec(&text), &r, 20.0, 1).expect_err(&text);
+        assert_eq!(e.0, "faults.kill.restart", "{text}: {}", e.1);
+        assert!(
+            e.1.contains("same 10 ms tick") && e.1.contains("0.01 s"),
+            "{}",
+            e.1
+        );
+    }
+    // One tick later is a different tick: allowed.
+    let s = spec("[[kill]]\ntime = 5.0\nmodule = \"a\"\nrestart = 5.01\n");
+    let f = FaultSchedule::new(&s, &r, 20.0, 1).expect("the next tick is allowed");
+    assert_eq!(f.restart(1), Some(501));
+}
+
+#[test]
 fn chaos_kills_every_non_root_module_once_at_its_period_and_is_seeded() {
     let r = chain();
     let s = spec("[chaos]\nevery = 2.0\nseed = 9\n");

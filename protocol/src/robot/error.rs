@@ -28,8 +28,8 @@ pub enum RobotErrorKind {
     Read(String),
     #[error("not a valid robot file: {0}")]
     Syntax(String),
-    #[error("field 'name': must not be empty")]
-    EmptyName,
+    #[error("field 'name': {name:?} {problem}")]
+    BadName { name: String, problem: String },
     #[error("no [[module]] entries")]
     NoModules,
     #[error("{count} modules (after mirroring) is more than the limit of {limit}")]

@@ -52,7 +52,7 @@ pub struct ModuleSpec {
     /// `oscillating` (default) or `rigid`.
     #[serde(default)]
     pub role: Role,
-    /// E, rad^2, in (0, pi/4]; required for oscillating modules and for the root.
+    /// E, rad^2, in [1e-3, pi/4] (`units::MIN_ENERGY`, `units::MAX_ENERGY`); required for oscillating modules and for the root.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy: Option<f64>,
     /// phi, rad: phase difference to the parent oscillator; required for oscillating modules

@@ -13,6 +13,7 @@
 mod error;
 mod file;
 mod resolve;
+pub use resolve::{MAX_ID_LENGTH, MAX_NAME_LENGTH, is_reserved_name};
 
 pub use error::{RobotError, RobotErrorKind};
 pub use file::{MirrorSpec, ModuleSpec, RobotFile};
@@ -61,7 +62,7 @@ pub struct Module {
     pub angle: f64,
     /// Oscillating or rigid.
     pub role: Role,
-    /// E, rad^2: the oscillator's amplitude is sqrt(E). In (0, pi/4].
+    /// E, rad^2: the oscillator's amplitude is sqrt(E). In [1e-3, pi/4] (`units::check_energy`).
     pub energy: f64,
     /// phi, rad: phase difference to the parent oscillator, in [0, 2 pi). 0 for the root.
     pub phase: f64,

@@ -4,7 +4,7 @@ use super::error::{RobotError, RobotErrorKind as K};
 use super::file::{ModuleSpec, RobotFile};
 use super::{Dock, MAX_MODULES, Module, Robot, Role};
 use crate::geometry::{Face, HINGE_LIMIT, QuarterTurn};
-use crate::units::MAX_ENERGY;
+use crate::units::{MAX_ENERGY, check_energy};
 use std::collections::{BTreeMap, HashMap};
 use std::f64::consts::TAU as TWO_PI;
 use std::path::Path;
@@ -38,12 +38,12 @@ fn check_fields(m: &ModuleSpec) -> Result<(), K> {
         ));
     }
     if let Some(e) = m.energy
-        && !(e.is_finite() && e > 0.0 && e <= MAX_ENERGY)
+        && let Err(out) = check_energy(e)
     {
         return Err(field(
             &m.id,
             "energy",
-            format!("{e} is outside (0, pi/4] (E is in rad^2; the amplitude is sqrt(E))"),
+            format!("{out} (the amplitude is sqrt(E))"),
         ));
     }
     if let Some(p) = m.phase
@@ -66,12 +66,37 @@ fn check_fields(m: &ModuleSpec) -> Result<(), K> {
     Ok(())
 }
 
+/// Whether `name` is one the run's tools give their own meaning: `master` (the master process,
+/// and the master end of a `[[link.override]]`), `physics-server`, and `module-<n>` (the process
+/// of module n in `yamor kill` / `yamor restart`). No module may be called so.
+pub fn is_reserved_name(name: &str) -> bool {
+    name == "master"
+        || name == "physics-server"
+        || name
+            .strip_prefix("module-")
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+}
+
 fn check_id(module: &str, id: &str, name: &'static str) -> Result<(), K> {
+    if is_reserved_name(id) {
+        return Err(field(
+            module,
+            name,
+            format!(
+                "'{id}' is reserved ('master', 'physics-server' and 'module-<n>' name the run's \
+                 processes in `yamor kill`, `yamor restart` and link overrides)"
+            ),
+        ));
+    }
     if id.is_empty() {
         return Err(field(module, name, "must not be empty"));
     }
-    if id.len() > 32 {
-        return Err(field(module, name, "is longer than 32 characters"));
+    if id.len() > MAX_ID_LENGTH {
+        return Err(field(
+            module,
+            name,
+            format!("is longer than {MAX_ID_LENGTH} characters"),
+        ));
     }
     if let Some(c) = id
         .chars()
@@ -81,6 +106,40 @@ fn check_id(module: &str, id: &str, name: &'static str) -> Result<(), K> {
             module,
             name,
             format!("'{c}' is not allowed (letters, digits, '_' and '-')"),
+        ));
+    }
+    Ok(())
+}
+
+/// Longest robot name, characters: it becomes part of the default run directory's name
+/// (`runs/<name>-seed<N>-<unix time>`), so it must stay a short, single path component.
+pub const MAX_NAME_LENGTH: usize = 64;
+
+/// Longest module id, characters.
+pub const MAX_ID_LENGTH: usize = 32;
+
+/// The robot's name is a file-name component: letters, digits, '_' and '-' only (no '/', no
+/// '.', so no `..` and no absolute path), at most [`MAX_NAME_LENGTH`] characters.
+fn check_robot_name(name: &str) -> Result<(), K> {
+    let bad = |problem: String| {
+        Err(K::BadName {
+            name: name.to_string(),
+            problem,
+        })
+    };
+    if name.is_empty() {
+        return bad("must not be empty".into());
+    }
+    if name.chars().count() > MAX_NAME_LENGTH {
+        return bad(format!("is longer than {MAX_NAME_LENGTH} characters"));
+    }
+    if let Some(c) = name
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-'))
+    {
+        return bad(format!(
+            "{c:?} is not allowed (letters, digits, '_' and '-': the name becomes part of a \
+             directory name)"
         ));
     }
     Ok(())
@@ -97,9 +156,7 @@ pub(super) fn resolve(genotype: RobotFile, file: Option<&Path>) -> Result<Robot,
 }
 
 fn resolve_modules(g: &RobotFile) -> Result<Vec<Module>, K> {
-    if g.name.trim().is_empty() {
-        return Err(K::EmptyName);
-    }
+    check_robot_name(&g.name)?;
     if g.modules.is_empty() {
         return Err(K::NoModules);
     }

@@ -96,6 +96,56 @@ fn energy_outside_the_range_is_named() {
 }
 
 #[test]
+fn an_energy_below_the_integrators_lower_bound_is_refused_with_the_bound_and_why() {
+    for tiny in ["3e-10", "1e-300", "0.0009"] {
+        let e = err(&format!(
+            "name = \"x\"\n[[module]]\nid = \"a\"\nenergy = {tiny}\n"
+        ));
+        assert!(e.contains("module 'a'") && e.contains("'energy'"), "{e}");
+        assert!(e.contains("0.001") && e.contains("stiff"), "{e}");
+    }
+    let ok = "name = \"x\"\n[[module]]\nid = \"a\"\nenergy = 0.001\n";
+    assert!(Robot::from_toml(ok, None).is_ok());
+}
+
+#[test]
+fn a_robot_name_that_is_not_a_safe_file_name_is_refused() {
+    let long = "n".repeat(MAX_NAME_LENGTH + 1);
+    for name in [
+        "../../../tmp/x",
+        "/tmp/x",
+        "a.b",
+        "a b",
+        "",
+        long.as_str(),
+        "x\\u0000",
+    ] {
+        let e = err(&format!(
+            "name = \"{name}\"\n[[module]]\nid = \"a\"\nenergy = 0.1\n"
+        ));
+        assert!(e.contains("field 'name'"), "{name}: {e}");
+    }
+    let ok = "n".repeat(MAX_NAME_LENGTH);
+    let text = format!("name = \"{ok}\"\n[[module]]\nid = \"a\"\nenergy = 0.1\n");
+    assert!(Robot::from_toml(&text, None).is_ok());
+}
+
+#[test]
+fn a_module_may_not_take_a_name_the_tools_reserve() {
+    for id in ["master", "physics-server", "module-3", "module-0"] {
+        let e = err(&format!(
+            "name = \"x\"\n[[module]]\nid = \"{id}\"\nenergy = 0.1\n"
+        ));
+        assert!(e.contains("'id'") && e.contains("reserved"), "{id}: {e}");
+    }
+    // Only the exact forms are reserved.
+    for id in ["module-x", "masters", "module"] {
+        let text = format!("name = \"x\"\n[[module]]\nid = \"{id}\"\nenergy = 0.1\n");
+        assert!(Robot::from_toml(&text, None).is_ok(), "{id}");
+    }
+}
+
+#[test]
 fn non_finite_phase_is_named() {
     let text = QUAD.replace("phase = 1.0", "phase = inf");
     let e = err(&text);

@@ -25,7 +25,7 @@ use crate::fault::{FaultSchedule, FaultsSpec};
 use crate::link::LinkPlan;
 use crate::message::{ParameterMessage, Tick};
 use crate::robot::Robot;
-use crate::units::{MAX_ENERGY, TICK};
+use crate::units::{TICK, check_energy};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -58,7 +58,7 @@ pub struct ScenarioFile {
     #[serde(default)]
     pub clock: ClockMode,
     /// Wall-clock time the physics server waits for a tick's answers in lockstep before it calls
-    /// a participant late, s.
+    /// a participant late, s, in `[MIN_DEADLINE, MAX_DEADLINE]` (default 2).
     #[serde(default = "default_deadline")]
     pub deadline: f64,
     /// How often the pose of every module part is recorded to `poses.csv`, Hz (default 25 Hz,
@@ -110,6 +110,15 @@ fn yes() -> bool {
     true
 }
 
+/// Shortest lockstep deadline, s. A tick's answers take about 0.3 ms on an idle machine, but a
+/// process can be kept off a busy 2-core machine's CPUs for tens of milliseconds; an answer later
+/// than the deadline counts as lost and breaks `yamor run` = `yamor sim`. 0.1 s is ten ticks of
+/// simulated time and several scheduler time slices.
+pub const MIN_DEADLINE: f64 = 0.1;
+
+/// Longest lockstep deadline, s: a hung participant stalls the run for three of them.
+pub const MAX_DEADLINE: f64 = 600.0;
+
 fn default_deadline() -> f64 {
     2.0
 }
@@ -129,7 +138,7 @@ pub struct ChangeSpec {
     pub time: f64,
     /// The module's id.
     pub module: String,
-    /// New E, rad^2, in (0, pi/4].
+    /// New E, rad^2, in [1e-3, pi/4] (`units::check_energy`).
     pub energy: f64,
     /// New phi, rad.
     pub phase: f64,
@@ -193,10 +202,16 @@ impl Scenario {
                 format!("{} s is not in (0, {MAX_DURATION}]", file.duration),
             ));
         }
-        if !(file.deadline.is_finite() && file.deadline > 0.0 && file.deadline <= 600.0) {
+        if !(file.deadline.is_finite() && (MIN_DEADLINE..=MAX_DEADLINE).contains(&file.deadline)) {
             return Err(field(
                 "deadline",
-                format!("{} s is not in (0, 600]", file.deadline),
+                format!(
+                    "{} s is not in [{MIN_DEADLINE}, {MAX_DEADLINE}]: an answer later than the \
+                     deadline counts as lost (and three in a row as a dead module), so a deadline \
+                     shorter than a loaded machine's scheduling delays makes live modules flap \
+                     failed and rejoined, and one longer than {MAX_DEADLINE} s hides a hung process",
+                    file.deadline
+                ),
             ));
         }
         if pose_interval(file.pose_rate).is_none() {
@@ -220,11 +235,8 @@ impl Scenario {
             if robot.index_of(&c.module).is_none() {
                 return Err(field("change.module", at("no such module in the robot")));
             }
-            if !(c.energy.is_finite() && c.energy > 0.0 && c.energy <= MAX_ENERGY) {
-                return Err(field(
-                    "change.energy",
-                    at(&format!("{} is outside (0, pi/4]", c.energy)),
-                ));
+            if let Err(out) = check_energy(c.energy) {
+                return Err(field("change.energy", at(&out.to_string())));
             }
             if !c.phase.is_finite() {
                 return Err(field("change.phase", at("not a finite number")));

@@ -55,6 +55,10 @@ fn bad_scenarios_name_the_field() {
             "robot = \"bot.toml\"\nduration = 1.0\n[[change]]\ntime = 0.5\nmodule = \"b\"\nenergy = 1.1\nphase = 0.0\n",
             "'change.energy'",
         ),
+        (
+            "robot = \"bot.toml\"\nduration = 1.0\n[[change]]\ntime = 0.5\nmodule = \"b\"\nenergy = 3e-10\nphase = 0.0\n",
+            "'change.energy'",
+        ),
         ("duration = 1.0\n", "robot"),
         (
             "robot = \"bot.toml\"\nduration = 1.0\npose_rate = 30.0\n",
@@ -69,6 +73,17 @@ fn bad_scenarios_name_the_field() {
         let e = load(text).expect_err(text).to_string();
         assert!(e.contains(needle) && e.contains("s.toml"), "{text}: {e}");
     }
+}
+
+#[test]
+fn a_deadline_shorter_than_the_lower_bound_is_refused_with_the_bound_and_why() {
+    for deadline in ["1e-300", "0.05", "0.0"] {
+        let text = format!("robot = \"bot.toml\"\nduration = 1.0\ndeadline = {deadline}\n");
+        let e = load(&text).expect_err(&text).to_string();
+        assert!(e.contains("'deadline'") && e.contains("[0.1, 600]"), "{e}");
+        assert!(e.contains("counts as lost"), "{e}");
+    }
+    assert!(load("robot = \"bot.toml\"\nduration = 1.0\ndeadline = 0.1\n").is_ok());
 }
 
 #[test]
