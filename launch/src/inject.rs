@@ -1,10 +1,12 @@
 //! Fault injection into a live run: `yamor kill RUN MODULE` and `yamor restart RUN MODULE`.
 //!
 //! RUN is the run directory (as given to `--out`, or its name), or the run id; MODULE is a module
-//! id of the run's robot, `master`, or a process name such as `module-3`.
+//! id of the run's robot, `master`, or a process name such as `module-3`. The root module cannot
+//! be killed (as in a scenario), and a running process cannot be restarted.
 
 use crate::supervisor::{LiveRun, list_runs, registry, request_restart, restart_request};
 use protocol::Robot;
+use protocol::robot::is_reserved_name;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -19,6 +21,15 @@ pub enum InjectError {
     NoModule { module: String, known: String },
     #[error("{0} is not running in this run")]
     NotRunning(String),
+    #[error(
+        "cannot restart {name}: it is running (pid {pid}); kill it first (`yamor kill RUN MODULE`)"
+    )]
+    Running { name: String, pid: u32 },
+    #[error(
+        "module '{0}' is the root: it cannot fail (it holds the robot's frame), the same rule as \
+         for a scenario's [faults]"
+    )]
+    Root(String),
     #[error("cannot signal {name} (pid {pid}): {message}")]
     Signal {
         name: String,
@@ -48,9 +59,11 @@ pub fn find_run(arg: &str) -> Result<LiveRun, InjectError> {
         .ok_or_else(|| InjectError::NoRun(arg.to_string()))
 }
 
-/// The process name of `module` in `run`.
+/// The process name of `module` in `run`: `master`, `module-<n>` as given, or the process of
+/// the module with that id (robot files may not use `master` or `module-<n>` as ids, so the
+/// forms never clash).
 pub fn process_name(run: &LiveRun, module: &str) -> Result<String, InjectError> {
-    if module == "master" || module.starts_with("module-") {
+    if module == "master" {
         return Ok(module.to_string());
     }
     let path = run.run_dir.join("robot.toml");
@@ -58,9 +71,12 @@ pub fn process_name(run: &LiveRun, module: &str) -> Result<String, InjectError> 
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    match robot.index_of(module) {
-        Some(i) => Ok(format!("module-{i}")),
-        None => Err(InjectError::NoModule {
+    let index = match module.strip_prefix("module-") {
+        Some(n) if is_reserved_name(module) => n.parse().ok().filter(|&i| i < robot.len()),
+        _ => robot.index_of(module),
+    };
+    let Some(index) = index else {
+        return Err(InjectError::NoModule {
             module: module.to_string(),
             known: robot
                 .modules
@@ -68,8 +84,13 @@ pub fn process_name(run: &LiveRun, module: &str) -> Result<String, InjectError> 
                 .map(|m| m.id.as_str())
                 .collect::<Vec<_>>()
                 .join(", "),
-        }),
+        });
+    };
+    if robot.modules[index].parent().is_none() {
+        // The same rule as a scenario's [faults] section (protocol::fault::FaultSchedule).
+        return Err(InjectError::Root(robot.modules[index].id.clone()));
     }
+    Ok(format!("module-{index}"))
 }
 
 /// SIGKILLs `name` in `run`; returns its pid.
@@ -92,8 +113,15 @@ pub fn kill(run: &LiveRun, name: &str) -> Result<u32, InjectError> {
     Ok(process.pid)
 }
 
-/// Asks the run's supervisor to start `name` again and waits until it took the request.
+/// Asks the run's supervisor to start `name` again and waits until it took the request. A
+/// process that is running is not restarted: that is an error.
 pub fn restart(run: &LiveRun, name: &str, timeout: Duration) -> Result<(), InjectError> {
+    if let Some(p) = run.processes.iter().find(|p| p.name == name && p.alive) {
+        return Err(InjectError::Running {
+            name: name.to_string(),
+            pid: p.pid,
+        });
+    }
     request_restart(&run.run_dir, name).map_err(|e| InjectError::Request(e.to_string()))?;
     let until = Instant::now() + timeout;
     while restart_request(&run.run_dir, name).exists() {

@@ -15,6 +15,36 @@ pub enum InputError {
     Scenario(#[from] ScenarioError),
     #[error("--duration: {0} s is not a duration in (0, {max}]", max = protocol::scenario::MAX_DURATION)]
     Duration(f64),
+    #[error("{file}: the robot cannot be assembled: {error}", file = file.display())]
+    Assembly {
+        file: std::path::PathBuf,
+        error: physics_server::BuildError,
+    },
+    #[error("{file}: {error}", file = file.display())]
+    Master {
+        file: std::path::PathBuf,
+        error: master_node::setup::OptimizerSetupError,
+    },
+}
+
+/// Every check a run makes before it starts, beyond the file's own validation: the physics
+/// server's (the robot can be assembled without overlapping parts, in the world every runner
+/// uses) and the master's (its optimiser can be set up). `yamor check` runs them too, so a file
+/// it accepts is one `yamor sim` and `yamor run` accept.
+pub fn preflight(scenario: &Scenario, file: &Path) -> Result<(), InputError> {
+    physics_server::RobotWorld::check_assembly(
+        &scenario.robot,
+        &physics_server::WorldConfig::default(),
+    )
+    .map_err(|error| InputError::Assembly {
+        file: file.to_path_buf(),
+        error,
+    })?;
+    master_node::setup::master_for(scenario).map_err(|error| InputError::Master {
+        file: file.to_path_buf(),
+        error,
+    })?;
+    Ok(())
 }
 
 /// Whether the file at `path` is a scenario (it has a top-level `robot` key). Unreadable or

@@ -26,3 +26,18 @@ pub mod simulation;
 pub mod supervisor;
 
 pub use simulation::{SimConfig, Simulation};
+
+/// An error and its causes as the one sentence a user reads: each cause is added only if the
+/// text so far does not already hold it (error types that print their source, as most here do,
+/// would otherwise show it twice, as `{:#}` does).
+pub fn one_sentence(error: &anyhow::Error) -> String {
+    let mut text = error.to_string();
+    for cause in error.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+        }
+    }
+    text
+}

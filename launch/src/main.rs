@@ -54,7 +54,7 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", launch::one_sentence(&e));
             std::process::ExitCode::FAILURE
         }
     }
@@ -120,7 +120,9 @@ fn load(file: &Path, common: &ScenarioArgs, realtime: bool) -> Result<Scenario> 
         seed: common.seed,
         realtime,
     };
-    Ok(input::load(file, overrides)?)
+    let scenario = input::load(file, overrides)?;
+    input::preflight(&scenario, file)?;
+    Ok(scenario)
 }
 
 fn sim(args: SimArgs) -> Result<()> {
@@ -209,49 +211,49 @@ fn restart(args: InjectArgs) -> Result<()> {
 fn check(args: CheckArgs) -> Result<()> {
     let mut bad = 0;
     for file in &args.files {
-        if input::is_scenario(file) {
-            match Scenario::load(file) {
-                Ok(s) => println!(
-                    "{}: ok: scenario of robot '{}', {} s, seed {}, {:?}, {}",
-                    file.display(),
-                    s.robot.name,
-                    s.file.duration,
-                    s.file.seed,
-                    s.file.clock,
-                    match s.file.optimizer {
-                        Some(o) => format!("online optimisation from a {:?} start", o.start),
-                        None => format!("{} changes", s.file.changes.len()),
-                    }
-                ),
-                Err(e) => {
-                    println!("{e}");
-                    bad += 1;
-                }
-            }
-            continue;
-        }
-        match Robot::load(file) {
-            Ok(robot) => {
-                let rigid = robot
-                    .modules
-                    .iter()
-                    .filter(|m| m.role == Role::Rigid)
-                    .count();
-                let mirrored = robot.modules.iter().filter(|m| m.mirrored).count();
-                println!(
-                    "{}: ok: robot '{}', {} modules ({} oscillating, {rigid} rigid, {mirrored} \
-                     mirrored)",
-                    file.display(),
-                    robot.name,
-                    robot.len(),
-                    robot.len() - rigid
-                );
-            }
+        // The same loading and checks as `yamor sim` and `yamor run` (input::preflight: the
+        // physics server's assembly, the master's set-up), so that what passes here runs.
+        let scenario = match input::load(file, Overrides::default())
+            .and_then(|s| input::preflight(&s, file).map(|()| s))
+        {
+            Ok(s) => s,
             Err(e) => {
                 println!("{e}");
                 bad += 1;
+                continue;
             }
+        };
+        if input::is_scenario(file) {
+            let s = &scenario;
+            println!(
+                "{}: ok: scenario of robot '{}', {} s, seed {}, {:?}, {}",
+                file.display(),
+                s.robot.name,
+                s.file.duration,
+                s.file.seed,
+                s.file.clock,
+                match s.file.optimizer {
+                    Some(o) => format!("online optimisation from a {:?} start", o.start),
+                    None => format!("{} changes", s.file.changes.len()),
+                }
+            );
+            continue;
         }
+        let robot = &scenario.robot;
+        let rigid = robot
+            .modules
+            .iter()
+            .filter(|m| m.role == Role::Rigid)
+            .count();
+        let mirrored = robot.modules.iter().filter(|m| m.mirrored).count();
+        println!(
+            "{}: ok: robot '{}', {} modules ({} oscillating, {rigid} rigid, {mirrored} \
+             mirrored)",
+            file.display(),
+            robot.name,
+            robot.len(),
+            robot.len() - rigid
+        );
     }
     if bad > 0 {
         bail!("{bad} of {} files are not valid", args.files.len());

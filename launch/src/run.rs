@@ -9,6 +9,7 @@ use crate::supervisor::{
 use indicatif::ProgressBar;
 use master_node::progress::OptimizationProgress;
 use physics_server::summary::Summary;
+use protocol::bus::BusDomain;
 use protocol::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -32,10 +33,38 @@ pub enum RunError {
     RunDir(#[from] RunDirError),
     #[error(transparent)]
     Supervise(#[from] SuperviseError),
-    #[error("the physics server failed ({status}); see {log}")]
-    ServerFailed { status: String, log: PathBuf },
+    #[error("the physics server failed: {status}{}; see {log}", reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default(), log = log.display())]
+    ServerFailed {
+        status: String,
+        reason: Option<String>,
+        log: PathBuf,
+    },
+    #[error(
+        "the run's bus folder {root} is {len} bytes long, more than {MAX_BUS_ROOT}: iceoryx2 makes \
+         unix sockets under it and a socket path may have at most 108 bytes; set TMPDIR to a \
+         shorter folder", root = root.display()
+    )]
+    BusRootTooLong { root: PathBuf, len: usize },
     #[error("the run ended without a summary: {0}")]
     NoSummary(String),
+}
+
+/// Longest bus root folder, bytes. Measured with a 15-byte prefix (a 12-hex-digit run id): a
+/// 56-byte root ran, a 58-byte root failed to create the first port (iceoryx2 appends its own
+/// folder and file names and a unix socket path is limited to 108 bytes).
+pub const MAX_BUS_ROOT: usize = 56;
+
+/// The last error line of a process log, without its timestamp: why the process failed.
+fn last_error(log: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(log).ok()?;
+    let line = text.lines().rev().find(|l| l.contains(" ERROR "))?;
+    let (_, message) = line.split_once(" ERROR ")?;
+    // Drop the log target (`physics_server: `).
+    let message = match message.trim().split_once(": ") {
+        Some((target, rest)) if !target.contains(' ') && target.contains('_') => rest,
+        _ => message.trim(),
+    };
+    Some(message.to_string())
 }
 
 /// A fresh run id: wall-clock nanoseconds mixed with the process id, never 0.
@@ -116,8 +145,14 @@ pub fn run_processes(
     progress: &ProgressBar,
 ) -> Result<RunResult, RunError> {
     let binaries = binary_dir()?;
-    let dir = RunDir::create(out)?;
     let run_id = new_run_id();
+    // The longest root a run id can give (12 hex digits), so that no run fails by chance.
+    let longest = BusDomain::for_run(u64::MAX >> 16).root;
+    let len = longest.as_os_str().len();
+    if len > MAX_BUS_ROOT {
+        return Err(RunError::BusRootTooLong { root: longest, len });
+    }
+    let dir = RunDir::create(out)?;
     let plan = plan(scenario, run_id, dir.path(), &binaries);
     dir.write_info(&RunInfo {
         command: "run".into(),
@@ -136,7 +171,7 @@ pub fn run_processes(
     let watcher = watch_progress(dir.path().to_path_buf(), progress.clone(), done.clone());
     let outcome = supervise(&plan, |event| match event {
         SupervisorEvent::Exited(exit) if !exit.success() => {
-            tracing::warn!(name = %exit.name, pid = exit.pid, "process ended: {exit:?}");
+            tracing::warn!(name = %exit.name, pid = exit.pid, "process ended: {exit}");
         }
         SupervisorEvent::Started { name, pid, .. } => tracing::debug!(%name, pid, "started"),
         _ => {}
@@ -147,9 +182,11 @@ pub fn run_processes(
     let outcome = outcome?;
     let summary = Summary::read(dir.path());
     if !outcome.clock.success() {
+        let log = dir.path().join("logs/physics-server.log");
         return Err(RunError::ServerFailed {
-            status: format!("{:?}", outcome.clock),
-            log: dir.path().join("logs/physics-server.log"),
+            status: outcome.clock.to_string(),
+            reason: last_error(&log),
+            log,
         });
     }
     let summary = summary.map_err(RunError::NoSummary)?;

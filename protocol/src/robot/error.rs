@@ -28,7 +28,7 @@ pub enum RobotErrorKind {
     Read(String),
     #[error("not a valid robot file: {0}")]
     Syntax(String),
-    #[error("field 'name': {name:?} {problem}")]
+    #[error("field 'name': {name:?}: {problem}")]
     BadName { name: String, problem: String },
     #[error("no [[module]] entries")]
     NoModules,
