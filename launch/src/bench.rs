@@ -70,7 +70,7 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
     let mut full = f64::MAX;
     for r in 0..repeat {
         let mut sim = Simulation::new(robot.clone(), &config)?;
-        let sink = std::io::BufWriter::new(std::io::sink());
+        let sink = std::io::sink();
         let mut writer = TelemetryWriter::new(sink, robot).ok();
         let started = Instant::now();
         for _ in 0..ticks {

@@ -134,6 +134,6 @@ pub fn write(dir: &Path, modules: usize) -> Result<Option<FaultReport>, FaultRep
     };
     let path = dir.join("faults.toml");
     let text = toml::to_string_pretty(&report).map_err(|e| error(&path, e))?;
-    std::fs::write(&path, text).map_err(|e| error(&path, e))?;
+    protocol::atomic::write_whole(&path, text.as_bytes()).map_err(|e| error(&path, e))?;
     Ok(Some(report))
 }

@@ -1,7 +1,7 @@
 //! `yamor run`: the multi-process run. One `module-node` process per module, one `master-node`,
 //! one `physics-server`, over iceoryx2 in the run's private domain, supervised to the end.
 
-use crate::run_dir::{RunDir, RunDirError, RunInfo};
+use crate::run_dir::{RunDir, RunDirError, RunInfo, RunStatus};
 use crate::supervisor::{
     ProcessSpec, RestartPolicy, Role, RunOutcome, RunPlan, SuperviseError, SupervisorEvent,
     supervise,
@@ -154,7 +154,7 @@ pub fn run_processes(
     }
     let dir = RunDir::create(out)?;
     let plan = plan(scenario, run_id, dir.path(), &binaries);
-    dir.write_info(&RunInfo {
+    let info = RunInfo {
         command: "run".into(),
         scenario_file: Some(scenario_file.to_path_buf()),
         robot_file: scenario.robot_path.clone(),
@@ -163,13 +163,36 @@ pub fn run_processes(
         run_id: Some(run_id),
         bus_prefix: Some(plan.bus.prefix.clone()),
         bus_root: Some(plan.bus.root.clone()),
-    })?;
+        status: Some(RunStatus::Running),
+        reason: None,
+    };
+    dir.write_info(&info)?;
+    let result = supervise_run(scenario, &dir, &plan, progress);
+    let ended = match &result {
+        Ok(r) if r.outcome.interrupted => dir.finish(&info, RunStatus::Interrupted, None),
+        Ok(_) => dir.finish(&info, RunStatus::Completed, None),
+        Err(e) => dir.finish(&info, RunStatus::Failed, Some(e.to_string())),
+    };
+    match (result, ended) {
+        (Err(e), _) => Err(e),
+        (Ok(_), Err(e)) => Err(e.into()),
+        (Ok(r), Ok(())) => Ok(r),
+    }
+}
+
+/// The supervised run of [`run_processes`], `run.toml` written.
+fn supervise_run(
+    scenario: &Scenario,
+    dir: &RunDir,
+    plan: &RunPlan,
+    progress: &ProgressBar,
+) -> Result<RunResult, RunError> {
     dir.write_robot(&scenario.robot)?;
     dir.write_scenario(scenario)?;
     progress.set_length(scenario.ticks());
     let done = Arc::new(AtomicBool::new(false));
     let watcher = watch_progress(dir.path().to_path_buf(), progress.clone(), done.clone());
-    let outcome = supervise(&plan, |event| match event {
+    let outcome = supervise(plan, |event| match event {
         SupervisorEvent::Exited(exit) if !exit.success() => {
             tracing::warn!(name = %exit.name, pid = exit.pid, "process ended: {exit}");
         }

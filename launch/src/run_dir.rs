@@ -1,7 +1,8 @@
 //! The run directory: everything a run leaves behind.
 //!
 //! ```text
-//! DIR/run.toml        what was run (command, robot file, seed, duration)
+//! DIR/run.toml        what was run (command, robot file, seed, duration) and how it ended
+//!                     (status = running | completed | failed, with its reason | interrupted)
 //! DIR/robot.toml      the resolved robot (the phenotype, mirrors expanded), loadable by yamor sim
 //! DIR/scenario.toml   the resolved scenario (robot = robot.toml), what the processes load
 //! DIR/telemetry.csv   one row per tick, flushed as it is written
@@ -53,7 +54,36 @@ pub struct RunInfo {
     /// Multi-process runs: the run's iceoryx2 root folder (removed at the end of the run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bus_root: Option<PathBuf>,
+    /// How the run ended: `running` while it goes on (and if it never got to say), then
+    /// `completed`, `failed` (with `reason`) or `interrupted`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub status: Option<RunStatus>,
+    /// Why the run failed, one sentence.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
+
+/// How a run ended, as `run.toml` says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// Still going, or ended without saying (the supervisor was killed).
+    Running,
+    /// Ran to its end.
+    Completed,
+    /// Stopped by an error (`reason` says which).
+    Failed,
+    /// Stopped by Ctrl-C or a signal.
+    Interrupted,
+}
+
+/// Bytes kept free for the end of the run: `RunDir::create` writes a file this large, and
+/// `RunDir::finish` deletes it before writing the final `run.toml`, so that even on a full disk
+/// the run directory can say how the run ended.
+const RESERVE_BYTES: usize = 16 * 1024;
+
+/// The reserve file's name.
+const RESERVE: &str = ".reserve";
 
 /// Reads a run directory's `run.toml`.
 pub fn read_info(dir: &Path) -> Result<RunInfo, String> {
@@ -79,8 +109,29 @@ impl RunDir {
             path: path.to_path_buf(),
             source,
         })?;
+        let reserve = path.join(RESERVE);
+        fs::write(&reserve, vec![0u8; RESERVE_BYTES]).map_err(|source| RunDirError::Io {
+            path: reserve,
+            source,
+        })?;
         Ok(RunDir {
             path: path.to_path_buf(),
+        })
+    }
+
+    /// Writes `run.toml` again with the run's end: `info` with `status` and, for a failure, its
+    /// `reason`. Frees the space reserved at the start first, so that this works on a full disk.
+    pub fn finish(
+        &self,
+        info: &RunInfo,
+        status: RunStatus,
+        reason: Option<String>,
+    ) -> Result<(), RunDirError> {
+        let _ = fs::remove_file(self.path.join(RESERVE));
+        self.write_info(&RunInfo {
+            status: Some(status),
+            reason,
+            ..info.clone()
         })
     }
 
@@ -118,6 +169,7 @@ impl RunDir {
             path: path.clone(),
             message: e.to_string(),
         })?;
-        fs::write(&path, text).map_err(|source| RunDirError::Io { path, source })
+        protocol::atomic::write_whole(&path, text.as_bytes())
+            .map_err(|source| RunDirError::Io { path, source })
     }
 }

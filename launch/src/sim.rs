@@ -1,6 +1,6 @@
 //! `yamor sim`: run a robot in one process and write its run directory.
 
-use crate::run_dir::{RunDir, RunDirError, RunInfo};
+use crate::run_dir::{RunDir, RunDirError, RunInfo, RunStatus};
 use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
 use master_node::MasterLogic;
@@ -61,11 +61,9 @@ pub fn run_with_master(
     progress: &ProgressBar,
     master: MasterLogic,
 ) -> Result<(Summary, MasterLogic), SimError> {
-    let ticks = scenario.ticks();
     let config = SimConfig::from_scenario(scenario);
-    let robot = scenario.robot.clone();
     let dir = RunDir::create(out)?;
-    dir.write_info(&RunInfo {
+    let info = RunInfo {
         command: "sim".into(),
         scenario_file: scenario_file.map(Path::to_path_buf),
         robot_file: scenario.robot_path.clone(),
@@ -74,7 +72,32 @@ pub fn run_with_master(
         run_id: None,
         bus_prefix: None,
         bus_root: None,
-    })?;
+        status: Some(RunStatus::Running),
+        reason: None,
+    };
+    dir.write_info(&info)?;
+    let result = simulate(scenario, &dir, progress, master);
+    let ended = match &result {
+        Ok(_) => dir.finish(&info, RunStatus::Completed, None),
+        Err(e) => dir.finish(&info, RunStatus::Failed, Some(e.to_string())),
+    };
+    match (result, ended) {
+        (Err(e), _) => Err(e),
+        (Ok(_), Err(e)) => Err(e.into()),
+        (Ok(done), Ok(())) => Ok(done),
+    }
+}
+
+/// The simulation of [`run_with_master`] in its run directory, `run.toml` written.
+fn simulate(
+    scenario: &Scenario,
+    dir: &RunDir,
+    progress: &ProgressBar,
+    master: MasterLogic,
+) -> Result<(Summary, MasterLogic), SimError> {
+    let ticks = scenario.ticks();
+    let config = SimConfig::from_scenario(scenario);
+    let robot = scenario.robot.clone();
     dir.write_robot(&robot)?;
     dir.write_scenario(scenario)?;
     let mut tick_records = TickRecords::create(dir.path(), &robot, scenario.pose_interval())?;

@@ -159,3 +159,76 @@ fn a_failed_server_is_reported_in_words_not_as_a_struct() {
          (crashed): cannot create a port on 'yamor/answer'; see run/logs/physics-server.log"
     );
 }
+
+/// A small tmpfs, unmounted when dropped (even when the test fails).
+struct SmallDisk(PathBuf);
+
+impl SmallDisk {
+    /// Mounts a tmpfs of `size` at `at`; `None` when this test may not mount (not root).
+    fn mount(at: &Path, size: &str) -> Option<SmallDisk> {
+        std::fs::create_dir_all(at).ok()?;
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(at)
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then(|| SmallDisk(at.to_path_buf()))
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn on_a_full_disk_the_records_end_in_whole_rows_and_run_toml_says_the_run_failed() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let Some(disk) = SmallDisk::mount(&dir.path().join("disk"), "192k") else {
+        eprintln!("skipped: cannot mount a tmpfs here (needs root)");
+        return;
+    };
+    let out = disk.0.join("run");
+    let sim = yamor(
+        &[
+            "sim",
+            snake().to_str().expect("utf-8"),
+            "--duration",
+            "60",
+            "--out",
+            out.to_str().expect("utf-8"),
+        ],
+        dir.path(),
+        &[],
+    );
+    assert!(!sim.status.success(), "{}", text(&sim));
+    assert!(text(&sim).contains("No space left"), "{}", text(&sim));
+    for name in ["telemetry.csv", "poses.csv"] {
+        let csv = std::fs::read_to_string(out.join(name)).expect(name);
+        let mut lines = csv.lines();
+        let columns = lines.next().expect("header").split(',').count();
+        assert!(csv.ends_with('\n'), "{name} ends mid-row");
+        for line in lines {
+            assert_eq!(line.split(',').count(), columns, "{name}: {line}");
+        }
+    }
+    let info = std::fs::read_to_string(out.join("run.toml")).expect("run.toml");
+    let info: toml::Table = info.parse().expect("run.toml parses");
+    assert_eq!(info["status"].as_str(), Some("failed"), "{info:?}");
+    assert!(
+        info["reason"]
+            .as_str()
+            .is_some_and(|r| r.contains("No space left")),
+        "{info:?}"
+    );
+    // No small record is left empty or cut.
+    for entry in std::fs::read_dir(&out).expect("list").flatten() {
+        let path = entry.path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&path).expect("read");
+            assert!(text.parse::<toml::Table>().is_ok(), "{}", path.display());
+            assert!(!text.is_empty(), "{} is empty", path.display());
+        }
+    }
+}

@@ -191,7 +191,8 @@ impl BroadcastReport {
     pub fn write(&self, dir: &Path) -> Result<(), String> {
         let path = dir.join("broadcast.toml");
         let text = toml::to_string_pretty(self).map_err(|e| format!("{}: {e}", path.display()))?;
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))
+        protocol::atomic::write_whole(&path, text.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))
     }
 }
 

@@ -28,13 +28,18 @@ fn an_energy_below_the_lower_bound_from_the_master_is_refused_and_the_output_sta
         energy: 3e-10,
         phase: 1.0,
     };
-    let err = fw.apply_parameters(tiny).expect_err("3e-10 is below MIN_ENERGY");
+    let err = fw
+        .apply_parameters(tiny)
+        .expect_err("3e-10 is below MIN_ENERGY");
     assert!(matches!(err, ParameterRejected::Energy(_)));
     assert!(err.to_string().contains(&MIN_ENERGY.to_string()), "{err}");
     for tick in 0..50 {
         let out = fw.step(tick, &[Inbound::Parameters(tiny)]);
         let s = out.setpoint;
-        assert!(s.target.is_finite() && s.rate.is_finite(), "tick {tick}: {s:?}");
+        assert!(
+            s.target.is_finite() && s.rate.is_finite(),
+            "tick {tick}: {s:?}"
+        );
         assert!(s.x.is_finite() && s.v.is_finite(), "tick {tick}: {s:?}");
     }
     assert_eq!(fw.rejected(), 50);
@@ -68,7 +73,10 @@ fn a_non_finite_parent_state_is_refused_and_never_reaches_the_setpoint() {
         };
         let out = fw.step(tick, &[Inbound::State(state)]);
         let s = out.setpoint;
-        assert!(s.target.is_finite() && s.rate.is_finite(), "tick {tick}: {s:?}");
+        assert!(
+            s.target.is_finite() && s.rate.is_finite(),
+            "tick {tick}: {s:?}"
+        );
         assert!(s.x.is_finite() && s.v.is_finite(), "tick {tick}: {s:?}");
         // A refused state is not relayed to the children either.
         assert!(out.state.is_none_or(|m| m.x.is_finite() && m.v.is_finite()));

@@ -32,7 +32,7 @@
 mod assemble;
 mod config;
 mod core;
-mod csv_rows;
+pub mod csv_rows;
 mod error;
 pub mod faults;
 mod layout;
@@ -46,6 +46,7 @@ mod world;
 
 pub use config::{ServoConfig, WorldConfig};
 pub use core::ServerCore;
+pub use csv_rows::CutBack;
 pub use error::BuildError;
 pub use protocol::pose::Pose;
 pub use world::RobotWorld;

@@ -14,11 +14,11 @@
 //! hinge axis. Numbers are the physics engine's f32 values in Rust's shortest round-trip form, so
 //! equal files mean bit-equal runs.
 
-use crate::csv_rows::CsvRows;
+use crate::csv_rows::{CsvRows, CutBack};
 use crate::telemetry::TelemetryRow;
 use protocol::Robot;
 use protocol::message::Tick;
-use std::io::{self, Write};
+use std::io;
 
 /// The name of a part in the `poses.csv` header.
 pub const PART_NAMES: [&str; 2] = ["body", "lever"];
@@ -30,12 +30,12 @@ pub const POSE_FIELDS: [&str; 7] = ["x", "y", "z", "qx", "qy", "qz", "qw"];
 const FLUSH_EVERY: u64 = 5;
 
 /// Writes `poses.csv`: every `interval`-th tick's part poses.
-pub struct PoseWriter<W: Write> {
+pub struct PoseWriter<W: CutBack> {
     csv: CsvRows<W>,
     interval: Tick,
 }
 
-impl<W: Write> PoseWriter<W> {
+impl<W: CutBack> PoseWriter<W> {
     /// Writes the header for `robot`; rows will be written every `interval` ticks (at least 1).
     pub fn new(out: W, robot: &Robot, interval: Tick) -> io::Result<Self> {
         let mut header = String::from("t");

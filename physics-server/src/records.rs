@@ -8,7 +8,6 @@ use crate::telemetry::{TelemetryRow, TelemetryWriter};
 use protocol::Robot;
 use protocol::message::Tick;
 use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 /// The telemetry file's name in a run directory.
@@ -28,8 +27,8 @@ pub struct RecordsError {
 
 /// `telemetry.csv` and `poses.csv` of a run directory, being written.
 pub struct TickRecords {
-    telemetry: TelemetryWriter<BufWriter<File>>,
-    poses: PoseWriter<BufWriter<File>>,
+    telemetry: TelemetryWriter<File>,
+    poses: PoseWriter<File>,
     dir: PathBuf,
 }
 
@@ -39,9 +38,7 @@ impl TickRecords {
     pub fn create(dir: &Path, robot: &Robot, pose_interval: Tick) -> Result<Self, RecordsError> {
         let open = |name: &str| {
             let path = dir.join(name);
-            File::create(&path)
-                .map(BufWriter::new)
-                .map_err(|source| RecordsError { path, source })
+            File::create(&path).map_err(|source| RecordsError { path, source })
         };
         let error = |name: &str| {
             let path = dir.join(name);

@@ -1,10 +1,10 @@
 //! The per-tick telemetry record and its CSV file.
 
-use crate::csv_rows::CsvRows;
+use crate::csv_rows::{CsvRows, CutBack};
 use protocol::Robot;
 use protocol::message::Tick;
 use protocol::pose::Pose;
-use std::io::{self, Write};
+use std::io;
 
 /// One tick's record. Angles and targets per module, oscillator states for modules that run one.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,13 +57,13 @@ const FLUSH_EVERY: u64 = 10;
 /// module with a parent `<id>.parent_age`: the age of the parent state it used, in ticks (empty
 /// until it has received one).
 /// Numbers are written in Rust's shortest round-trip form, so equal files mean bit-equal runs.
-pub struct TelemetryWriter<W: Write> {
+pub struct TelemetryWriter<W: CutBack> {
     csv: CsvRows<W>,
     oscillators: Vec<usize>,
     children: Vec<usize>,
 }
 
-impl<W: Write> TelemetryWriter<W> {
+impl<W: CutBack> TelemetryWriter<W> {
     /// Writes the header for `robot`.
     pub fn new(out: W, robot: &Robot) -> io::Result<Self> {
         let oscillators: Vec<usize> = (0..robot.len())

@@ -7,6 +7,7 @@
 //! - [`units`]: the CPG's fixed constants (paper Table I).
 //! - [`scenario`]: what a run is; [`bus`]: the iceoryx2 bus; [`link`]: the Bluetooth link model.
 
+pub mod atomic;
 pub mod bus;
 pub mod fault;
 pub mod geometry;
