@@ -18,12 +18,12 @@ pub enum InputError {
     #[error("{file}: the robot cannot be assembled: {error}", file = file.display())]
     Assembly {
         file: std::path::PathBuf,
-        error: physics_server::BuildError,
+        error: Box<physics_server::BuildError>,
     },
     #[error("{file}: {error}", file = file.display())]
     Master {
         file: std::path::PathBuf,
-        error: master_node::setup::OptimizerSetupError,
+        error: Box<master_node::setup::OptimizerSetupError>,
     },
 }
 
@@ -38,11 +38,11 @@ pub fn preflight(scenario: &Scenario, file: &Path) -> Result<(), InputError> {
     )
     .map_err(|error| InputError::Assembly {
         file: file.to_path_buf(),
-        error,
+        error: Box::new(error),
     })?;
     master_node::setup::master_for(scenario).map_err(|error| InputError::Master {
         file: file.to_path_buf(),
-        error,
+        error: Box::new(error),
     })?;
     Ok(())
 }
