@@ -18,7 +18,6 @@ use crate::setup::OptimizationSummary;
 use crate::{EvaluationRecord, IterationRecord, MasterLogic};
 use protocol::Robot;
 use std::fs::File;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Writing a master's records failed.
@@ -179,9 +178,7 @@ fn write_error(dir: &Path, name: &str) -> impl Fn(std::io::Error) -> RecordError
 
 /// Writes `name` in `dir` whole (a temporary file renamed over it).
 fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), RecordError> {
-    let temporary = dir.join(format!("{name}.tmp"));
-    std::fs::write(&temporary, bytes).map_err(write_error(dir, name))?;
-    std::fs::rename(&temporary, dir.join(name)).map_err(write_error(dir, name))
+    protocol::atomic::write_whole(&dir.join(name), bytes).map_err(write_error(dir, name))
 }
 
 /// Writes `name` with its header and `rows`, then opens it for appending.
@@ -199,9 +196,7 @@ fn start_csv(dir: &Path, name: &str, header: &str, rows: &[String]) -> Result<Fi
 }
 
 fn append(dir: &Path, name: &str, file: &mut File, row: &str) -> Result<(), RecordError> {
-    writeln!(file, "{row}")
-        .and_then(|()| file.flush())
-        .map_err(write_error(dir, name))
+    protocol::atomic::append_row(file, row).map_err(write_error(dir, name))
 }
 
 /// The robot with the gait `best` (m/s: `speed`) as a robot file.

@@ -69,14 +69,13 @@ impl TopologyLog {
             self.file = Some(file);
         }
         if let Some(file) = self.file.as_mut() {
-            writeln!(
-                file,
+            let row = format!(
                 "{tick},{},{},{}",
                 tick as f64 * protocol::units::TICK,
                 failed_ids.join(" "),
                 rerouted.join(" ")
-            )?;
-            file.flush()?;
+            );
+            protocol::atomic::append_row(file, &row)?;
         }
         self.before = failed;
         Ok(())

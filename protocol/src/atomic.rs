@@ -1,5 +1,6 @@
-//! Small records written whole: a temporary file beside the record, renamed over it. A crash or
-//! a full disk leaves the old record (or none), never a cut or empty one.
+//! Records written whole. Small records: a temporary file beside the record, renamed over it, so
+//! a crash or a full disk leaves the old record (or none), never a cut or empty one. Appended CSV
+//! rows: one write per row, cut back to the last whole row on failure.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -21,9 +22,40 @@ pub fn write_whole(path: &Path, bytes: &[u8]) -> io::Result<()> {
     result
 }
 
+/// Appends `row` and its newline to `file` (opened for appending) in one `write_all`; if that
+/// fails (a full disk), the file is cut back to its length before, so it never ends mid-row.
+pub fn append_row(file: &mut std::fs::File, row: &str) -> io::Result<()> {
+    let before = file.metadata()?.len();
+    let mut line = String::with_capacity(row.len() + 1);
+    line.push_str(row);
+    line.push('\n');
+    let written = file.write_all(line.as_bytes()).and_then(|()| file.flush());
+    if written.is_err() {
+        let _ = file.set_len(before);
+    }
+    written
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rows_are_appended_with_their_newline() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("r.csv");
+        std::fs::write(&path, "a,b\n").expect("header");
+        let mut file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .expect("open");
+        append_row(&mut file, "1,2").expect("row");
+        append_row(&mut file, "3,4").expect("row");
+        assert_eq!(
+            std::fs::read_to_string(&path).expect("read"),
+            "a,b\n1,2\n3,4\n"
+        );
+    }
 
     #[test]
     fn a_record_is_replaced_whole_and_no_temporary_file_stays() {
