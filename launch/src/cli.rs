@@ -1,5 +1,7 @@
 //! The `yamor` command line.
 
+use crate::executor::task::TaskKind;
+use crate::executor::{ExecutorKind, SlurmOptions};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -44,6 +46,68 @@ pub enum Command {
     /// Experiments over many in-process runs.
     #[command(subcommand)]
     Experiment(ExperimentCommand),
+    /// One task of an experiment in this process, as a Slurm array task runs it
+    /// (docs/cluster.md).
+    #[command(hide = true)]
+    Task(TaskArgs),
+}
+
+/// `yamor task` (hidden): what a Slurm array task runs.
+#[derive(Debug, Args)]
+pub struct TaskArgs {
+    /// What the driver submitted.
+    #[arg(value_enum)]
+    pub kind: TaskKind,
+    /// The experiment's output directory (shared with the driver).
+    pub out: PathBuf,
+    /// The task's number (the driver passes $SLURM_ARRAY_TASK_ID).
+    #[arg(long)]
+    pub index: usize,
+    /// `evolve`: the generation.
+    #[arg(long)]
+    pub generation: Option<usize>,
+}
+
+/// Where an experiment's runs are executed (docs/cluster.md); each flag overrides the file's.
+#[derive(Debug, Clone, Default, Args)]
+pub struct ExecutorArgs {
+    /// `local`: threads on this machine; `slurm`: Slurm job arrays (default: the file's
+    /// `executor`, else local).
+    #[arg(long, value_enum)]
+    pub executor: Option<ExecutorKind>,
+    /// Slurm: the partition (sbatch --partition).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Slurm: the account (sbatch --account).
+    #[arg(long)]
+    pub account: Option<String>,
+    /// Slurm: the time limit of one task (sbatch --time, e.g. 1:30:00).
+    #[arg(long)]
+    pub time_limit: Option<String>,
+    /// Slurm: CPUs per task (sbatch --cpus-per-task; default 1).
+    #[arg(long)]
+    pub cpus_per_task: Option<u32>,
+    /// Slurm: one more sbatch argument, e.g. --sbatch-arg=--qos=long (repeatable).
+    #[arg(long = "sbatch-arg", allow_hyphen_values = true)]
+    pub sbatch_args: Vec<String>,
+    /// Slurm: how often a task that died is submitted again before giving up (default 2).
+    #[arg(long)]
+    pub max_resubmissions: Option<u32>,
+}
+
+impl ExecutorArgs {
+    /// The Slurm options these flags set.
+    pub fn slurm(&self) -> SlurmOptions {
+        SlurmOptions {
+            partition: self.partition.clone(),
+            account: self.account.clone(),
+            time_limit: self.time_limit.clone(),
+            cpus_per_task: self.cpus_per_task,
+            sbatch_args: self.sbatch_args.clone(),
+            max_resubmissions: self.max_resubmissions,
+            ..SlurmOptions::default()
+        }
+    }
 }
 
 /// `yamor evolve`.
@@ -63,6 +127,8 @@ pub struct EvolveArgs {
     /// Stop after this many generations (resume later with --resume).
     #[arg(long)]
     pub stop_after: Option<usize>,
+    #[command(flatten)]
+    pub executor: ExecutorArgs,
 }
 
 /// `yamor render`.
@@ -151,11 +217,16 @@ pub struct Table2Args {
     #[arg(long)]
     pub keep_telemetry: bool,
     /// Output directory; default runs/table2-<unix time>.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "resume")]
     pub out: Option<PathBuf>,
+    /// Go on with the table in this directory: the runs whose directories are complete stay.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
     /// Simulations run in parallel; default the number of cores.
     #[arg(long)]
     pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub executor: ExecutorArgs,
 }
 
 /// `yamor experiment link-sweep`.
@@ -164,11 +235,16 @@ pub struct LinkSweepArgs {
     /// The sweep file (see experiments/link-sweep.toml).
     pub file: PathBuf,
     /// Output directory; default runs/link-sweep-<unix time>.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "resume")]
     pub out: Option<PathBuf>,
+    /// Go on with the sweep in this directory: the runs whose directories are complete stay.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
     /// Simulations run in parallel; default the number of cores.
     #[arg(long)]
     pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub executor: ExecutorArgs,
 }
 
 /// `yamor sim` and `yamor optimize`.

@@ -8,12 +8,15 @@
 //! - [`bench`]: the speed measurements behind `yamor bench`.
 //! - [`experiment`]: `yamor experiment link-sweep`, the CPG under emulated latency and loss, and
 //!   `yamor experiment table2`, the paper's Table II and Fig. 4-6.
+//! - [`executor`]: where an experiment's runs execute: local threads or Slurm job arrays, and
+//!   `yamor task`, one run in its own process.
 //! - [`cli`]: the command line.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
 
 pub mod bench;
 pub mod cli;
 pub mod evolve;
+pub mod executor;
 pub mod experiment;
 pub mod fault_report;
 pub mod inject;

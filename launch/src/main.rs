@@ -9,6 +9,7 @@ use launch::cli::{
     RenderArgs, RunArgs, ScenarioArgs, SimArgs, ViewArgs,
 };
 use launch::evolve::{EvolveOptions, EvolveSpec, run_evolution};
+use launch::executor::Executor;
 use launch::inject;
 use launch::input::{self, Overrides};
 use launch::run::run_processes;
@@ -25,7 +26,7 @@ fn main() -> std::process::ExitCode {
     // An experiment runs many optimisations at once: their per-evaluation lines would bury the
     // progress bar (YAMOR_LOG=info brings them back).
     let default_filter = match cli.command {
-        Command::Experiment(_) => "info,master_node::records=warn",
+        Command::Experiment(_) | Command::Task(_) => "info,master_node::records=warn",
         _ => "info",
     };
     tracing_subscriber::fmt()
@@ -50,6 +51,7 @@ fn main() -> std::process::ExitCode {
         Command::Export(args) => export(args),
         Command::Experiment(ExperimentCommand::LinkSweep(args)) => link_sweep(args),
         Command::Experiment(ExperimentCommand::Table2(args)) => table2(args),
+        Command::Task(args) => task(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -286,9 +288,18 @@ fn evolve(args: EvolveArgs) -> Result<()> {
         ProgressStyle::with_template("{spinner} {msg} {bar:30} {pos}/{len} genomes ({eta} left)")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    let executor = Executor::choose(
+        spec.executor,
+        spec.slurm.as_ref(),
+        args.executor.executor,
+        &args.executor.slurm(),
+        spec.thread_count(),
+    )
+    .with_context(|| format!("yamor evolve {}", args.spec.display()))?;
     let options = EvolveOptions {
         resume,
         stop_after: args.stop_after,
+        executor: Some(executor),
     };
     let outcome = run_evolution(&spec, &args.spec, &out, &options, &progress)
         .with_context(|| format!("yamor evolve {}", args.spec.display()))?;
@@ -445,11 +456,26 @@ fn runs_bar(what: &str) -> ProgressBar {
 }
 
 fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
-    let out = args.out.unwrap_or_else(|| timestamped("link-sweep"));
+    let context = || format!("yamor experiment link-sweep {}", args.file.display());
+    let resume = args.resume.is_some();
+    let out = args
+        .resume
+        .or(args.out)
+        .unwrap_or_else(|| timestamped("link-sweep"));
     let jobs = jobs_or_cores(args.jobs)?;
+    let file = launch::experiment::Sweep::load(&args.file).with_context(context)?.file;
+    let executor = Executor::choose(
+        file.executor,
+        file.slurm.as_ref(),
+        args.executor.executor,
+        &args.executor.slurm(),
+        jobs,
+    )
+    .with_context(context)?;
     let progress = runs_bar("link sweep");
-    let results = launch::experiment::link_sweep(&args.file, &out, jobs, &progress)
-        .with_context(|| format!("yamor experiment link-sweep {}", args.file.display()))?;
+    let results =
+        launch::experiment::link_sweep(&args.file, &out, &executor, resume, &progress)
+            .with_context(context)?;
     let runs: usize = results.iter().map(|c| c.runs.len()).sum();
     println!(
         "{} cells, {runs} runs; results.csv, report.md and plots in {}",
@@ -466,17 +492,33 @@ fn table2(args: launch::cli::Table2Args) -> Result<()> {
         .and_then(|t| t.with(args.seeds, args.minutes))
         .with_context(context)?;
     table.file.keep_telemetry |= args.keep_telemetry;
-    let out = args.out.unwrap_or_else(|| timestamped("table2"));
+    let resume = args.resume.is_some();
+    let out = args
+        .resume
+        .or(args.out)
+        .unwrap_or_else(|| timestamped("table2"));
     let jobs = jobs_or_cores(args.jobs)?;
+    let executor = Executor::choose(
+        table.file.executor,
+        table.file.slurm.as_ref(),
+        args.executor.executor,
+        &args.executor.slurm(),
+        jobs,
+    )
+    .with_context(context)?;
     let started = std::time::Instant::now();
     let progress = runs_bar("table2");
-    let runs = run_table2(&table, &out, jobs, &progress).with_context(context)?;
+    let runs = run_table2(&table, &out, &executor, resume, &progress).with_context(context)?;
     println!("{}", markdown_table(&runs));
     let wall = started.elapsed().as_secs_f64();
     let simulated: f64 = runs.iter().map(|r| r.summary.minutes).sum();
     let run_walls: f64 = runs.iter().map(|r| r.wall).sum();
+    let on = match &executor {
+        Executor::Local { jobs } => format!("on {jobs} threads"),
+        Executor::Slurm(_) => "as Slurm tasks".to_string(),
+    };
     println!(
-        "{} runs on {jobs} threads in {wall:.0} s wall: {simulated:.0} simulated minutes, \
+        "{} runs {on} in {wall:.0} s wall: {simulated:.0} simulated minutes, \
          {:.2} wall s per simulated minute, {:.2}x parallel speed-up (sum of the runs' wall \
          times / wall); table2.md, table2.csv, runs.csv and the figures in {}",
         runs.len(),
@@ -484,5 +526,20 @@ fn table2(args: launch::cli::Table2Args) -> Result<()> {
         run_walls / wall.max(1e-9),
         out.display()
     );
+    Ok(())
+}
+
+/// `yamor task` (hidden): one task of an experiment, as a Slurm array task runs it.
+fn task(args: launch::cli::TaskArgs) -> Result<()> {
+    launch::executor::task::run(args.kind, &args.out, args.index, args.generation).with_context(
+        || {
+            format!(
+                "yamor task {:?} {} --index {}",
+                args.kind,
+                args.out.display(),
+                args.index
+            )
+        },
+    )?;
     Ok(())
 }

@@ -96,6 +96,7 @@ fn resuming_from_a_checkpoint_leaves_the_same_files_as_an_uninterrupted_run() {
     let first = EvolveOptions {
         resume: false,
         stop_after: Some(1),
+        ..EvolveOptions::default()
     };
     let outcome = run_evolution(&spec, file, &parts, &first, &hidden()).expect("first part");
     assert!(!outcome.finished);
@@ -105,6 +106,7 @@ fn resuming_from_a_checkpoint_leaves_the_same_files_as_an_uninterrupted_run() {
     let resume = EvolveOptions {
         resume: true,
         stop_after: None,
+        ..EvolveOptions::default()
     };
     let other = tiny(9, 4, 3);
     let e = run_evolution(&other, file, &parts, &resume, &hidden()).expect_err("refused");

@@ -186,9 +186,14 @@ fn master_vectors_arrive_despite_half_of_them_being_lost_and_the_resends_are_cou
 fn a_tiny_sweep_writes_its_csv_report_and_plots() {
     let out = tempfile::tempdir().expect("temp dir");
     let file = repo().join("experiments/tiny-sweep.toml");
-    let results =
-        launch::experiment::link_sweep(&file, out.path(), 2, &indicatif::ProgressBar::hidden())
-            .expect("sweep runs");
+    let results = launch::experiment::link_sweep(
+        &file,
+        out.path(),
+        &launch::executor::Executor::local(2),
+        false,
+        &indicatif::ProgressBar::hidden(),
+    )
+    .expect("sweep runs");
     assert_eq!(results.len(), 4);
     let csv = std::fs::read_to_string(out.path().join("results.csv")).expect("results.csv");
     assert_eq!(csv.lines().count(), 5, "{csv}");

@@ -2,6 +2,7 @@
 
 use launch::experiment::table2::table::{QUANTITIES, Stat};
 use launch::experiment::table2::{Row, RunOutcome, Table2, Table2Error, run_table2};
+use launch::executor::Executor;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -19,7 +20,14 @@ fn table(seeds: u64, minutes: f64) -> Table2 {
 }
 
 fn run(table: &Table2, out: &Path, jobs: usize) -> Vec<RunOutcome> {
-    run_table2(table, out, jobs, &indicatif::ProgressBar::hidden()).expect("every run ends")
+    run_table2(
+        table,
+        out,
+        &Executor::local(jobs),
+        false,
+        &indicatif::ProgressBar::hidden(),
+    )
+    .expect("every run ends")
 }
 
 /// Width, height and number of distinct colours of a PNG.
@@ -115,7 +123,13 @@ fn table2_with_a_tiny_budget_writes_the_table_the_csvs_and_the_figures() {
     );
 
     // A second table into the same directory is refused before anything is overwritten.
-    let e = run_table2(&table, out.path(), 2, &indicatif::ProgressBar::hidden())
+    let e = run_table2(
+        &table,
+        out.path(),
+        &Executor::local(2),
+        false,
+        &indicatif::ProgressBar::hidden(),
+    )
         .expect_err("the directory holds a table");
     assert!(matches!(e, Table2Error::Exists(_)), "{e}");
     assert_eq!(

@@ -8,13 +8,16 @@
 //! DIR/best.toml               the best robot so far (genotype, mirror sections kept)
 //! DIR/best/generation-NNN.toml  the best robot of each generation
 //! DIR/optimize-best.toml      a scenario: yamor optimize of best.toml from its evolved gait
+//! DIR/slurm/generation-NNN/   with the Slurm executor: the generation's batch, shards and logs
 //! ```
 //!
 //! Every file is rewritten from the GA state after each generation, so a run resumed from its
 //! checkpoint leaves exactly the files an uninterrupted run leaves.
 
-use super::evaluate::{can_assemble, evaluate_all};
+use super::evaluate::can_assemble;
+use super::generation::evaluate_generation;
 use super::spec::EvolveSpec;
+use crate::executor::{Executor, ExecutorError};
 use crate::plot::{Plot, PlotError, Series};
 use indicatif::ProgressBar;
 use master_node::evolve::{Evolution, EvolutionAsk, EvolutionTellError, GenerationStats, Genome};
@@ -57,6 +60,8 @@ pub enum EvolveError {
     Tell(#[from] EvolutionTellError),
     #[error(transparent)]
     Plot(#[from] PlotError),
+    #[error(transparent)]
+    Executor(#[from] ExecutorError),
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> EvolveError + '_ {
@@ -88,6 +93,8 @@ pub struct EvolveOptions {
     pub resume: bool,
     /// Stop after this many generations of this call (tests, and interrupting on purpose).
     pub stop_after: Option<usize>,
+    /// Where the genomes are evaluated; default the spec's threads on this machine.
+    pub executor: Option<Executor>,
 }
 
 /// Runs (or resumes) the evolution of `spec` in `dir`.
@@ -131,7 +138,10 @@ pub fn run_evolution(
     };
     write_spec(spec, dir)?;
     let started = Instant::now();
-    let threads = spec.thread_count();
+    let executor = options
+        .executor
+        .clone()
+        .unwrap_or_else(|| Executor::local(spec.thread_count()));
     let mut evaluations = 0;
     let mut generations_run = 0;
     while let EvolutionAsk::Evaluate {
@@ -149,8 +159,9 @@ pub fn run_evolution(
             generation + 1,
             evolution.config().generations
         ));
-        let fitness = evaluate_all(&genomes, spec, threads, &|| progress.inc(1));
-        evaluations += genomes.len();
+        let count = genomes.len();
+        let fitness = evaluate_generation(&executor, spec, dir, generation, genomes, progress)?;
+        evaluations += count;
         let stats = evolution.tell(&fitness, &assembly)?;
         tracing::info!(
             generation,
@@ -190,7 +201,7 @@ fn toml_text<T: Serialize>(value: &T, path: &Path) -> Result<String, EvolveError
 
 fn write_spec(spec: &EvolveSpec, dir: &Path) -> Result<(), EvolveError> {
     let path = dir.join("spec.toml");
-    write_text(&path, &toml_text(spec, &path)?)
+    write_text(&path, &toml_text(&spec.as_run(), &path)?)
 }
 
 /// The robot file of a genome, as text.
@@ -235,7 +246,7 @@ fn write_records(evolution: &Evolution, spec: &EvolveSpec, dir: &Path) -> Result
     write_text(&dir.join("generations.csv"), &csv)?;
     fitness_plot(history).write(dir, "fitness")?;
     let checkpoint = Checkpoint {
-        spec: *spec,
+        spec: spec.as_run(),
         evolution: evolution.clone(),
     };
     let path = dir.join(CHECKPOINT);

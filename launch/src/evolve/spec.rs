@@ -17,8 +17,12 @@
 //! [evaluation]
 //! time = 8.0             # simulated seconds per genome
 //! physics = "paper"      # or "fast" (fewer solver iterations: smoke tests only)
+//! executor = "local"     # top level, before the tables: or "slurm" (docs/cluster.md)
+//! [slurm]                # optional: partition, account, genomes_per_task, ...
+//! genomes_per_task = 4
 //! ```
 
+use crate::executor::{ExecutorError, ExecutorKind, SlurmOptions};
 use master_node::evolve::{ConfigError, EvolutionConfig};
 use physics_server::WorldConfig;
 use serde::{Deserialize, Serialize};
@@ -71,7 +75,7 @@ pub struct EvaluationSpec {
 }
 
 /// A `yamor evolve` spec.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EvolveSpec {
     /// The genetic algorithm.
@@ -81,6 +85,12 @@ pub struct EvolveSpec {
     /// Evaluation threads; default (or 0) all cores. Does not change any result.
     #[serde(default)]
     pub threads: Option<usize>,
+    /// Where the genomes are evaluated (`--executor` overrides it); changes no result.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<ExecutorKind>,
+    /// The Slurm executor's options (docs/cluster.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slurm: Option<SlurmOptions>,
 }
 
 /// A spec could not be loaded: names the file and the field.
@@ -120,6 +130,15 @@ impl EvolveSpec {
     /// Checks every setting; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.evolution.validate()?;
+        if let Some(slurm) = &self.slurm {
+            slurm.validate().map_err(|e| match e {
+                ExecutorError::Option { field, problem } => ConfigError { field, problem },
+                other => ConfigError {
+                    field: "slurm",
+                    problem: other.to_string(),
+                },
+            })?;
+        }
         let t = self.evaluation.time;
         if !(t.is_finite() && t > 0.2 && t <= MAX_EVALUATION_TIME) {
             return Err(ConfigError {
@@ -143,9 +162,19 @@ impl EvolveSpec {
         }
     }
 
-    /// The spec with everything a resumed run may change set aside (generations, threads).
+    /// The spec as run: without where it ran (its executor), which changes no result.
+    pub fn as_run(&self) -> EvolveSpec {
+        EvolveSpec {
+            executor: None,
+            slurm: None,
+            ..self.clone()
+        }
+    }
+
+    /// The spec with everything a resumed run may change set aside (generations, threads,
+    /// the executor).
     pub(crate) fn fixed_part(&self) -> EvolveSpec {
-        let mut s = *self;
+        let mut s = self.as_run();
         s.evolution.generations = 0;
         s.threads = None;
         s

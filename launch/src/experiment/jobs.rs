@@ -5,15 +5,14 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Calls `run` on every item of `work` on `jobs` threads (at least one, at most one per item),
-/// taking items in order from a shared queue; `progress` counts the finished items. The results
-/// come back in the order of `work`, whatever order they finished in.
+/// taking items in order from a shared queue; `progress` counts the finished items (its length is
+/// the caller's). The results come back in the order of `work`, whatever order they finished in.
 pub fn run_parallel<T: Sync, R: Send>(
     work: &[T],
     jobs: usize,
     progress: &ProgressBar,
     run: impl Fn(&T) -> R + Sync,
 ) -> Vec<R> {
-    progress.set_length(work.len() as u64);
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<R>>> = Mutex::new((0..work.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
@@ -33,7 +32,6 @@ pub fn run_parallel<T: Sync, R: Send>(
             });
         }
     });
-    progress.finish_and_clear();
     let all = results.into_inner().unwrap_or_else(|e| e.into_inner());
     all.into_iter().flatten().collect()
 }

@@ -1,10 +1,11 @@
-//! Experiments over many in-process runs, in parallel ([`jobs`]):
+//! Experiments over many in-process runs, executed by an [`Executor`] (threads here, [`jobs`],
+//! or Slurm job arrays: [`crate::executor`]):
 //! - `yamor experiment link-sweep`, the CPG and the gait under emulated Bluetooth latency and loss;
 //! - `yamor experiment table2` ([`table2`]), the paper's Table II and its figures.
 //!
 //! The link sweep:
-//! - [`sweep`]: the sweep file, its grid of link settings, and the parallel runner (in-process
-//!   simulations, a work queue over `std::thread::scope`);
+//! - [`sweep`]: the sweep file, its grid of link settings, and its runs as an executor's work
+//!   (in-process simulations, one run directory each for its shard);
 //! - [`metrics`]: what one run measured (phase-lock error, time to lock, speed);
 //! - [`output`]: `results.csv` and `report.md`; [`plot`]: heatmaps as PNG and SVG.
 
@@ -17,18 +18,22 @@ pub mod table2;
 
 pub use sweep::{CellResult, RunResult, Sweep, SweepError, SweepFile, Variant, run_sweep};
 
+use crate::executor::Executor;
 use indicatif::ProgressBar;
 use std::path::Path;
 
-/// `yamor experiment link-sweep`: loads the sweep file, runs it on `jobs` threads and writes
-/// `sweep.toml` (the file as run), `results.csv`, `report.md` and the plots into `out`.
+/// `yamor experiment link-sweep`: loads the sweep file, runs it with `executor` and writes
+/// `sweep.toml` (the file as run, without its executor), `results.csv`, `report.md` and the
+/// plots into `out`. `out` must not hold a sweep yet, unless `resume`: then it must hold this
+/// sweep, and the runs whose run directories are complete are not run again.
 pub fn link_sweep(
     file: &Path,
     out: &Path,
-    jobs: usize,
+    executor: &Executor,
+    resume: bool,
     progress: &ProgressBar,
 ) -> Result<Vec<CellResult>, SweepError> {
-    let sweep = Sweep::load(file)?;
+    let given = Sweep::load(file)?;
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |e: std::io::Error| SweepError::Write {
@@ -36,16 +41,51 @@ pub fn link_sweep(
             message: e.to_string(),
         }
     };
-    std::fs::create_dir_all(out).map_err(io(out))?;
     let copy = out.join("sweep.toml");
-    std::fs::copy(file, &copy).map_err(io(&copy))?;
+    let mut as_run = given.file.clone();
+    // The copy stands beside the runs, so its robot path is absolute.
+    let robot = file.parent().unwrap_or(Path::new(".")).join(&as_run.robot);
+    as_run.robot = std::path::absolute(&robot).map_err(io(&robot))?;
+    as_run.executor = None;
+    as_run.slurm = None;
+    let output = |message: String| SweepError::Output {
+        dir: out.to_path_buf(),
+        message,
+    };
+    match (copy.exists(), resume) {
+        (true, false) => {
+            return Err(output(
+                "already holds a link sweep (sweep.toml); choose another --out or --resume it"
+                    .into(),
+            ));
+        }
+        (false, true) => return Err(output("holds no link sweep (sweep.toml) to resume".into())),
+        (true, true) => {
+            if Sweep::load(&copy)?.file != as_run {
+                return Err(output(format!(
+                    "holds another sweep than {} (only the executor may change on resume)",
+                    file.display()
+                )));
+            }
+        }
+        (false, false) => {
+            std::fs::create_dir_all(out).map_err(io(out))?;
+            let text = toml::to_string(&as_run).map_err(|e| SweepError::Write {
+                path: copy.clone(),
+                message: e.to_string(),
+            })?;
+            std::fs::write(&copy, text).map_err(io(&copy))?;
+        }
+    }
+    // Every executor runs the sweep as the tasks load it: from the copy.
+    let sweep = Sweep::load(&copy)?;
     tracing::info!(
         cells = sweep.cells.len(),
         seeds = sweep.file.seeds.len(),
-        jobs,
+        executor = ?executor.kind(),
         "link sweep"
     );
-    let results = run_sweep(&sweep, jobs, progress)?;
+    let results = sweep::run_sweep_with(&sweep, Some(out), executor, progress)?;
     output::write_csv(&results, out)?;
     output::write_report(&sweep, &results, out)?;
     plot::write_plots(&sweep, &results, out)?;

@@ -12,20 +12,23 @@
 //! burst_length = 4.0              # bursty: mean burst length, messages
 //! lock_threshold = 0.1            # rad: locked once every child's error stays below it
 //! window = 10.0                   # s: the phase error is averaged over the run's last window
+//! executor = "local"              # or "slurm": every run a Slurm array task (docs/cluster.md)
+//! [slurm]                         # optional: partition, account, time_limit, cpus_per_task, ...
 //! ```
 //!
 //! The bursty variant has the same long-run loss as the independent one, from a Gilbert-Elliott
 //! chain that loses every message in the bad state: r = 1 / burst_length and
 //! p = loss * r / (1 - loss).
 
-use super::jobs::run_parallel;
 use super::metrics::PhaseLock;
+use crate::executor::{Executor, ExecutorError, ExecutorKind, SlurmOptions, Work};
 use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
 use physics_server::summary::{Summary, TrackRecorder};
 use protocol::Robot;
 use protocol::link::{GilbertElliott, LinkPlan, LinkSpec};
 use serde::{Deserialize, Serialize};
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 /// How the loss of a cell is drawn.
@@ -78,6 +81,12 @@ pub struct SweepFile {
     /// The phase error is averaged over the last `window` s of each run.
     #[serde(default = "default_window")]
     pub window: f64,
+    /// Where the runs are executed (`--executor` overrides it); not part of the sweep as run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<ExecutorKind>,
+    /// The Slurm executor's options (docs/cluster.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slurm: Option<SlurmOptions>,
 }
 
 fn default_seeds() -> Vec<u64> {
@@ -118,6 +127,21 @@ pub enum SweepError {
     Build(#[from] physics_server::BuildError),
     #[error("cannot write {}: {message}", path.display())]
     Write { path: PathBuf, message: String },
+    #[error("{}: {source}", file.display())]
+    Executor {
+        file: PathBuf,
+        source: ExecutorError,
+    },
+    #[error(transparent)]
+    Execution(#[from] ExecutorError),
+    #[error("{}: {message}", dir.display())]
+    Output { dir: PathBuf, message: String },
+    #[error("run of cell {cell} seed {seed}: {message}")]
+    Run {
+        cell: usize,
+        seed: u64,
+        message: String,
+    },
 }
 
 /// One cell of the grid.
@@ -211,6 +235,12 @@ impl Sweep {
                 format!("{} s is not in (0, duration]", file.window),
             ));
         }
+        if let Some(slurm) = &file.slurm {
+            slurm.validate().map_err(|source| SweepError::Executor {
+                file: path.to_path_buf(),
+                source,
+            })?;
+        }
         let mut cells = Vec::new();
         for &variant in &file.variants {
             for &loss in &file.loss {
@@ -262,8 +292,8 @@ pub fn cell_spec(variant: Variant, latency: f64, jitter: f64, loss: f64, burst: 
     }
 }
 
-/// What one run (one cell, one seed) measured.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What one run (one cell, one seed) measured (its shard, [`crate::executor::shard`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RunResult {
     /// Index of the cell.
     pub cell: usize,
@@ -347,19 +377,113 @@ pub fn run_one(sweep: &Sweep, cell: usize, seed: u64) -> Result<RunResult, Sweep
     })
 }
 
-/// Runs every cell with every seed on `jobs` threads (a shared work queue); `progress` counts
-/// the runs. Results come back by cell, runs by seed, whatever order they finished in.
+/// The sweep's runs as an executor's [`Work`]: cell by cell, seed by seed. With an output
+/// directory, each run's shard goes to its run directory
+/// `runs/<variant>-latency<ms>-loss<rate>/seed-<n>/result.postcard`, written last: a directory
+/// holding it is complete. Without one, the runs stay in memory (local executor only).
+#[derive(Debug, Clone)]
+pub struct SweepWork<'a> {
+    sweep: &'a Sweep,
+    out: Option<PathBuf>,
+    runs: Vec<(usize, u64)>,
+}
+
+impl<'a> SweepWork<'a> {
+    /// The runs of `sweep`, their shards under `out` if given.
+    pub fn new(sweep: &'a Sweep, out: Option<&Path>) -> SweepWork<'a> {
+        let runs = (0..sweep.cells.len())
+            .flat_map(|c| sweep.file.seeds.iter().map(move |&s| (c, s)))
+            .collect();
+        SweepWork {
+            sweep,
+            out: out.map(Path::to_path_buf),
+            runs,
+        }
+    }
+
+    /// The run directory of cell `cell` with `seed` under `out`.
+    pub fn run_dir(&self, out: &Path, cell: usize, seed: u64) -> PathBuf {
+        let c = &self.sweep.cells[cell];
+        out.join("runs")
+            .join(format!(
+                "{}-latency{}ms-loss{}",
+                c.variant.name(),
+                c.latency,
+                c.loss
+            ))
+            .join(format!("seed-{seed}"))
+    }
+}
+
+impl Work for SweepWork<'_> {
+    type Output = RunResult;
+
+    fn name(&self) -> String {
+        "link-sweep".into()
+    }
+
+    fn len(&self) -> usize {
+        self.runs.len()
+    }
+
+    fn describe(&self, index: usize) -> String {
+        let (cell, seed) = self.runs[index];
+        let c = &self.sweep.cells[cell];
+        format!(
+            "{} latency {} ms loss {} seed {seed}",
+            c.variant.name(),
+            c.latency,
+            c.loss
+        )
+    }
+
+    fn shard(&self, index: usize) -> PathBuf {
+        let (cell, seed) = self.runs[index];
+        let out = self.out.as_deref().unwrap_or(Path::new("."));
+        self.run_dir(out, cell, seed).join("result.postcard")
+    }
+
+    fn run(&self, index: usize) -> Result<RunResult, String> {
+        let (cell, seed) = self.runs[index];
+        run_one(self.sweep, cell, seed).map_err(|e| e.to_string())
+    }
+
+    fn local_shards(&self) -> bool {
+        self.out.is_some()
+    }
+
+    fn task_args(&self) -> Vec<OsString> {
+        let out = self.out.clone().unwrap_or_default();
+        let out = std::path::absolute(&out).unwrap_or(out);
+        vec!["task".into(), "link-sweep".into(), out.into_os_string()]
+    }
+
+    fn slurm_dir(&self) -> PathBuf {
+        self.out.clone().unwrap_or_default().join("slurm")
+    }
+}
+
+/// Runs every cell with every seed on `jobs` threads, in memory; `progress` counts the runs.
+/// Results come back by cell, runs by seed, whatever order they finished in.
 pub fn run_sweep(
     sweep: &Sweep,
     jobs: usize,
     progress: &ProgressBar,
 ) -> Result<Vec<CellResult>, SweepError> {
-    let work: Vec<(usize, u64)> = (0..sweep.cells.len())
-        .flat_map(|c| sweep.file.seeds.iter().map(move |&s| (c, s)))
-        .collect();
-    let all = run_parallel(&work, jobs, progress, |&(cell, seed)| {
-        run_one(sweep, cell, seed)
-    });
+    run_sweep_with(sweep, None, &Executor::local(jobs), progress)
+}
+
+/// Runs every cell with every seed with `executor`, the shards under `out` (which the Slurm
+/// executor needs); results by cell, runs by seed.
+pub fn run_sweep_with(
+    sweep: &Sweep,
+    out: Option<&Path>,
+    executor: &Executor,
+    progress: &ProgressBar,
+) -> Result<Vec<CellResult>, SweepError> {
+    let work = SweepWork::new(sweep, out);
+    let all = executor.run(&work, progress)?;
+    progress.finish_and_clear();
     let mut cells: Vec<CellResult> = sweep
         .cells
         .iter()
@@ -368,8 +492,12 @@ pub fn run_sweep(
             runs: Vec::new(),
         })
         .collect();
-    for result in all {
-        let run = result?;
+    for (result, &(cell, seed)) in all.into_iter().zip(&work.runs) {
+        let run = result.map_err(|message| SweepError::Run {
+            cell,
+            seed,
+            message,
+        })?;
         cells[run.cell].runs.push(run);
     }
     Ok(cells)

@@ -4,7 +4,7 @@
 //! in-process simulation in its own run directory, run in parallel.
 //!
 //! - [`spec`]: the table2 file and the scenario of each row;
-//! - [`run`]: one run and what it measured;
+//! - [`run`]: one run and what it measured; [`work`]: the runs as an executor's work;
 //! - [`table`]: the statistics, `table2.md`, `table2.csv` and `runs.csv`;
 //! - [`paper`]: the paper's numbers;
 //! - [`figures`]: Fig. 5, Fig. 6 and Fig. 4 as PNG and SVG.
@@ -14,12 +14,14 @@ pub mod paper;
 pub mod run;
 pub mod spec;
 pub mod table;
+pub mod work;
 
 pub use run::RunOutcome;
 pub use spec::{Row, Table2, Table2File};
 
-use super::jobs::run_parallel;
+use crate::executor::{Executor, ExecutorError};
 use crate::plot::PlotError;
+use work::Table2Work;
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
@@ -38,8 +40,19 @@ pub enum Table2Error {
     },
     #[error(transparent)]
     Robot(#[from] protocol::RobotError),
-    #[error("{0} already holds a table2 run (table2.toml); choose another --out")]
+    #[error("{0} already holds a table2 run (table2.toml); choose another --out or --resume it")]
     Exists(PathBuf),
+    #[error("{0} holds no table2 run (table2.toml) to resume")]
+    NothingToResume(PathBuf),
+    #[error("{file} differs from the table in {dir} (only the executor may change on resume)")]
+    Differs { file: PathBuf, dir: PathBuf },
+    #[error("{file}: {source}")]
+    Executor {
+        file: PathBuf,
+        source: ExecutorError,
+    },
+    #[error(transparent)]
+    Execution(#[from] ExecutorError),
     #[error(transparent)]
     Scenario(protocol::scenario::ScenarioError),
     #[error("run {} seed {seed}: {message}", row.name())]
@@ -56,14 +69,17 @@ pub enum Table2Error {
     RunsFailed { failed: Vec<String>, total: usize },
 }
 
-/// Runs `table` on `jobs` threads into `out` (which must not hold a table2 run yet) and writes `table2.toml` (the file as run),
-/// `table2.md`, `table2.csv`, `runs.csv` and the figures; returns every run. A run that fails
-/// does not stop the others: the table and the figures are written from those that ended, then
-/// the failures are returned as [`Table2Error::RunsFailed`].
+/// Runs `table` with `executor` into `out` and writes `table2.toml` (the file as run, without
+/// its executor), `table2.md`, `table2.csv`, `runs.csv` and the figures; returns every run.
+/// `out` must not hold a table2 run yet, unless `resume`: then it must hold this table, and the
+/// runs whose run directories are complete are not run again. A run that fails does not stop
+/// the others: the table and the figures are written from those that ended, then the failures
+/// are returned as [`Table2Error::RunsFailed`].
 pub fn run_table2(
     table: &Table2,
     out: &Path,
-    jobs: usize,
+    executor: &Executor,
+    resume: bool,
     progress: &ProgressBar,
 ) -> Result<Vec<RunOutcome>, Table2Error> {
     let io = |path: &Path| {
@@ -74,37 +90,52 @@ pub fn run_table2(
         }
     };
     let copy = out.join("table2.toml");
-    if copy.exists() {
-        return Err(Table2Error::Exists(out.to_path_buf()));
-    }
-    std::fs::create_dir_all(out).map_err(io(out))?;
     let mut file = table.file.clone();
-    // The copy stands beside the runs, so its robot path is absolute.
+    // The copy stands beside the runs, so its robot path is absolute; the executor is where the
+    // table ran, not what it is.
     file.robot = std::path::absolute(&table.robot_path).map_err(io(&table.robot_path))?;
+    file.executor = None;
+    file.slurm = None;
     let text = toml::to_string(&file).map_err(|e| Table2Error::Write {
         path: copy.clone(),
         message: e.to_string(),
     })?;
-    std::fs::write(&copy, text).map_err(io(&copy))?;
-    let work: Vec<(Row, u64)> = Row::ALL
-        .iter()
-        .flat_map(|&row| table.seeds().map(move |seed| (row, seed)))
-        .collect();
+    match (copy.exists(), resume) {
+        (true, false) => return Err(Table2Error::Exists(out.to_path_buf())),
+        (false, true) => return Err(Table2Error::NothingToResume(out.to_path_buf())),
+        (true, true) => {
+            let before = Table2::load(&copy)?;
+            if before.file != file {
+                return Err(Table2Error::Differs {
+                    file: table.path.clone(),
+                    dir: out.to_path_buf(),
+                });
+            }
+        }
+        (false, false) => {
+            std::fs::create_dir_all(out).map_err(io(out))?;
+            std::fs::write(&copy, text).map_err(io(&copy))?;
+        }
+    }
+    // Every executor runs the table as the tasks load it: from the copy.
+    let work = Table2Work::new(Table2::load(&copy)?, out)?;
     tracing::info!(
-        runs = work.len(),
-        jobs,
+        runs = work.runs.len(),
+        executor = ?executor.kind(),
         minutes = table.file.minutes,
         "table2"
     );
-    let results = run_parallel(&work, jobs, progress, |&(row, seed)| {
-        run::run_one(table, row, seed, out)
-    });
+    let results = executor.run(&work, progress)?;
+    progress.finish_and_clear();
     let mut runs = Vec::new();
     let mut failed = Vec::new();
-    for result in results {
+    for (result, &(row, seed)) in results.into_iter().zip(&work.runs) {
         match result {
-            Ok(run) => runs.push(run),
-            Err(e) => failed.push(e.to_string()),
+            Ok(mut run) => {
+                run.dir = run::run_dir(out, row, seed);
+                runs.push(run);
+            }
+            Err(e) => failed.push(e),
         }
     }
     table::write_table_csv(&runs, out)?;
@@ -114,7 +145,7 @@ pub fn run_table2(
     if !failed.is_empty() {
         return Err(Table2Error::RunsFailed {
             failed,
-            total: work.len(),
+            total: work.runs.len(),
         });
     }
     Ok(runs)

@@ -11,14 +11,15 @@ use master_node::{EvaluationRecord, IterationRecord};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// What one run measured.
-#[derive(Debug, Clone, PartialEq)]
+/// What one run measured (its shard, [`crate::executor::shard`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunOutcome {
     /// Its row.
     pub row: Row,
     /// Its seed.
     pub seed: u64,
-    /// Its run directory.
+    /// Its run directory (not in the shard: the driver's path to it is set on merging).
+    #[serde(skip)]
     pub dir: PathBuf,
     /// The Table II columns of the run (after a failure: of the optimisation of the damaged body).
     pub summary: OptimizationSummary,

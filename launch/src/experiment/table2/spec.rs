@@ -9,9 +9,13 @@
 //! policy = "hold"                  # its servo holds the joint (the paper's "set rigid") or "limp"
 //! trajectory_window = 40.0         # Fig. 4 shows the CPG over the first this many s
 //! keep_telemetry = false           # keep telemetry.csv and poses.csv of every run, not the first's
+//! executor = "local"               # or "slurm": every run a Slurm array task (docs/cluster.md)
+//! [slurm]                          # optional: partition, account, time_limit, cpus_per_task, ...
+//! partition = "main"
 //! ```
 
 use super::Table2Error;
+use crate::executor::{ExecutorKind, SlurmOptions};
 use protocol::Robot;
 use protocol::fault::{DeadServo, FaultsSpec, KillSpec};
 use protocol::scenario::{MAX_DURATION, OptimizerSpec, OptimizerStart, Scenario};
@@ -80,6 +84,12 @@ pub struct Table2File {
     /// otherwise only the first seed of each row keeps them.
     #[serde(default)]
     pub keep_telemetry: bool,
+    /// Where the runs are executed (`--executor` overrides it); not part of the table as run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<ExecutorKind>,
+    /// The Slurm executor's options (docs/cluster.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slurm: Option<SlurmOptions>,
 }
 
 fn default_seeds() -> u64 {
@@ -183,6 +193,12 @@ impl Table2 {
                 "trajectory_window",
                 format!("{} s is not positive", file.trajectory_window),
             ));
+        }
+        if let Some(slurm) = &file.slurm {
+            slurm.validate().map_err(|source| Table2Error::Executor {
+                file: path.to_path_buf(),
+                source,
+            })?;
         }
         let table = Table2 {
             file,
