@@ -6,7 +6,8 @@
 #   scripts/slurm-local.sh stop     stop the daemons that `start` started (and only those)
 #   scripts/slurm-local.sh status   what runs, and sinfo
 # `start` is idempotent and serialised with a lock file: concurrent callers (parallel tests)
-# wait for the first one, and a running cluster is left as it is.
+# wait for the first one, and a running cluster is left as it is. (The daemons must not inherit
+# the lock's file descriptor, or they would hold the lock for ever: hence the `9>&-`.)
 set -euo pipefail
 
 state=/run/yamor-slurm            # what `start` started, one file per daemon
@@ -40,7 +41,7 @@ start_munge() {
         return
     fi
     log "starting munged"
-    runuser -u munge -- munged
+    runuser -u munge -- munged 9>&-
     touch "$state/munged"
 }
 
@@ -109,12 +110,12 @@ start() {
     write_config
     if ! alive /run/slurmctld.pid; then
         log "starting slurmctld"
-        slurmctld
+        slurmctld 9>&-
         touch "$state/slurmctld"
     fi
     if ! alive /run/slurmd.pid; then
         log "starting slurmd"
-        slurmd
+        slurmd 9>&-
         touch "$state/slurmd"
     fi
     wait_idle

@@ -85,11 +85,12 @@ pub struct EvolveSpec {
     /// Evaluation threads; default (or 0) all cores. Does not change any result.
     #[serde(default)]
     pub threads: Option<usize>,
-    /// Where the genomes are evaluated (`--executor` overrides it); changes no result.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Where the genomes are evaluated (`--executor` overrides it); changes no result. (Not
+    /// skipped when `None`: the checkpoint is postcard, which is not self-describing.)
+    #[serde(default)]
     pub executor: Option<ExecutorKind>,
     /// The Slurm executor's options (docs/cluster.md).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub slurm: Option<SlurmOptions>,
 }
 

@@ -34,36 +34,38 @@ pub enum ExecutorKind {
 }
 
 /// The `[slurm]` section of an experiment file; the command line overrides it field by field.
+/// (No field skips serialising: the GA's batch file is postcard, which is not self-describing;
+/// TOML leaves `None` out by itself.)
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SlurmOptions {
     /// `sbatch --partition`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub partition: Option<String>,
     /// `sbatch --account`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub account: Option<String>,
     /// `sbatch --time`, per task (Slurm's formats, e.g. "90", "1:30:00", "1-00:00:00").
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub time_limit: Option<String>,
     /// `sbatch --cpus-per-task` (default 1: every task is one single-threaded simulation).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub cpus_per_task: Option<u32>,
     /// More `sbatch` arguments, as given (e.g. `["--qos=long", "--mem=2G"]`).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(default)]
     pub sbatch_args: Vec<String>,
     /// How often a task that ended without its shard is submitted again before the driver
     /// gives up (default 2).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub max_resubmissions: Option<u32>,
     /// `yamor evolve`: genomes evaluated by one task (default 4).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub genomes_per_task: Option<usize>,
     /// Seconds between two `squeue` calls of the driver (default 5).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub poll_seconds: Option<f64>,
     /// The `yamor` binary as the compute nodes see it (default: the running one's path).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub yamor: Option<PathBuf>,
 }
 
