@@ -463,7 +463,9 @@ fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
         .or(args.out)
         .unwrap_or_else(|| timestamped("link-sweep"));
     let jobs = jobs_or_cores(args.jobs)?;
-    let file = launch::experiment::Sweep::load(&args.file).with_context(context)?.file;
+    let file = launch::experiment::Sweep::load(&args.file)
+        .with_context(context)?
+        .file;
     let executor = Executor::choose(
         file.executor,
         file.slurm.as_ref(),
@@ -473,9 +475,8 @@ fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
     )
     .with_context(context)?;
     let progress = runs_bar("link sweep");
-    let results =
-        launch::experiment::link_sweep(&args.file, &out, &executor, resume, &progress)
-            .with_context(context)?;
+    let results = launch::experiment::link_sweep(&args.file, &out, &executor, resume, &progress)
+        .with_context(context)?;
     let runs: usize = results.iter().map(|c| c.runs.len()).sum();
     println!(
         "{} cells, {runs} runs; results.csv, report.md and plots in {}",

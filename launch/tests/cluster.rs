@@ -58,7 +58,14 @@ fn slurm(extra: SlurmOptions) -> Executor {
 /// `squeue` lines "<job>_<task> <state>" of a job name.
 fn queue(name: &str) -> Vec<(String, String)> {
     let out = Command::new("squeue")
-        .args(["--noheader", "--array", "--me", "--format=%i %t", "--name", name])
+        .args([
+            "--noheader",
+            "--array",
+            "--me",
+            "--format=%i %t",
+            "--name",
+            name,
+        ])
         .output()
         .expect("squeue runs");
     String::from_utf8_lossy(&out.stdout)
@@ -215,8 +222,14 @@ fn an_evolution_of_three_generations_is_the_same_on_slurm_as_locally() {
     };
     let (s, out) = (spec.clone(), slurm_out.clone());
     let on_slurm = bounded(move || {
-        run_evolution(&s, Path::new("tiny.toml"), &out, &options, &ProgressBar::hidden())
-            .map_err(|e| e.to_string())
+        run_evolution(
+            &s,
+            Path::new("tiny.toml"),
+            &out,
+            &options,
+            &ProgressBar::hidden(),
+        )
+        .map_err(|e| e.to_string())
     })
     .recv_timeout(LIMIT)
     .expect("the Slurm driver ends in time")
@@ -224,8 +237,16 @@ fn an_evolution_of_three_generations_is_the_same_on_slurm_as_locally() {
     assert!(on_slurm.finished);
     assert_eq!(local.history, on_slurm.history);
     // One array per generation, 6 genomes in 3 tasks of 2 (elites are not evaluated again).
-    assert!(slurm_out.join("slurm/generation-002/shard-0.postcard").exists());
-    assert!(slurm_out.join("slurm/generation-000/shard-2.postcard").exists());
+    assert!(
+        slurm_out
+            .join("slurm/generation-002/shard-0.postcard")
+            .exists()
+    );
+    assert!(
+        slurm_out
+            .join("slurm/generation-000/shard-2.postcard")
+            .exists()
+    );
     let (a, b) = (files(&local_out), files(&slurm_out));
     assert_eq!(
         a.keys().collect::<Vec<_>>(),
@@ -233,7 +254,11 @@ fn an_evolution_of_three_generations_is_the_same_on_slurm_as_locally() {
         "the same files"
     );
     for (name, bytes) in &a {
-        assert!(*bytes == b[name], "{} differs between the executors", name.display());
+        assert!(
+            *bytes == b[name],
+            "{} differs between the executors",
+            name.display()
+        );
     }
 }
 
@@ -273,7 +298,11 @@ fn shards(out: &Path) -> BTreeMap<PathBuf, SystemTime> {
         return found;
     };
     for cell in cells.flatten() {
-        for run in std::fs::read_dir(cell.path()).into_iter().flatten().flatten() {
+        for run in std::fs::read_dir(cell.path())
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
             let shard = run.path().join("result.postcard");
             if let Ok(meta) = std::fs::metadata(&shard) {
                 found.insert(shard, meta.modified().expect("mtime"));
@@ -294,7 +323,10 @@ fn killed_and_resumed(executor: &str) -> (PathBuf, tempfile::TempDir) {
     let started = Instant::now();
     while shards(&out).len() < 2 {
         assert!(started.elapsed() < LIMIT, "no run completed");
-        assert!(driver.try_wait().expect("wait").is_none(), "the driver ended");
+        assert!(
+            driver.try_wait().expect("wait").is_none(),
+            "the driver ended"
+        );
         std::thread::sleep(Duration::from_millis(50));
     }
     driver.kill().expect("SIGKILL");
@@ -344,7 +376,11 @@ fn a_killed_slurm_driver_started_again_finishes_without_running_a_run_twice() {
     // Every task ran exactly once: the second driver waited for the first one's tasks.
     for i in 0..6 {
         let log = std::fs::read_to_string(log_path(&out.join("slurm"), i)).expect("log");
-        assert_eq!(log.matches("launch::executor::task").count(), 1, "task {i}: {log}");
+        assert_eq!(
+            log.matches("launch::executor::task").count(),
+            1,
+            "task {i}: {log}"
+        );
     }
 }
 

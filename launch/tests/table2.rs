@@ -1,8 +1,8 @@
 //! `yamor experiment table2` with a tiny budget: the table, the CSVs and the figures.
 
+use launch::executor::Executor;
 use launch::experiment::table2::table::{QUANTITIES, Stat};
 use launch::experiment::table2::{Row, RunOutcome, Table2, Table2Error, run_table2};
-use launch::executor::Executor;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -130,7 +130,7 @@ fn table2_with_a_tiny_budget_writes_the_table_the_csvs_and_the_figures() {
         false,
         &indicatif::ProgressBar::hidden(),
     )
-        .expect_err("the directory holds a table");
+    .expect_err("the directory holds a table");
     assert!(matches!(e, Table2Error::Exists(_)), "{e}");
     assert_eq!(
         std::fs::read_to_string(out.path().join("table2.md")).expect("table2.md"),

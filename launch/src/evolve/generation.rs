@@ -28,7 +28,8 @@ pub struct GenerationBatch {
 
 /// The folder of generation `generation`'s Slurm files under the run directory `out`.
 pub fn generation_dir(out: &Path, generation: usize) -> PathBuf {
-    out.join("slurm").join(format!("generation-{generation:03}"))
+    out.join("slurm")
+        .join(format!("generation-{generation:03}"))
 }
 
 /// The batch file's name in [`generation_dir`].
@@ -85,7 +86,10 @@ impl Work for GenerationWork<'_> {
     }
 
     fn len(&self) -> usize {
-        self.batch.genomes.len().div_ceil(self.batch.per_task.max(1))
+        self.batch
+            .genomes
+            .len()
+            .div_ceil(self.batch.per_task.max(1))
     }
 
     fn describe(&self, index: usize) -> String {
@@ -135,9 +139,7 @@ pub fn evaluate_generation(
 ) -> Result<Vec<f64>, ExecutorError> {
     let per_task = match executor {
         Executor::Local { .. } => 1,
-        Executor::Slurm(options) => options
-            .genomes_per_task
-            .unwrap_or(DEFAULT_GENOMES_PER_TASK),
+        Executor::Slurm(options) => options.genomes_per_task.unwrap_or(DEFAULT_GENOMES_PER_TASK),
     };
     let batch = GenerationBatch {
         spec: spec.as_run(),

@@ -110,7 +110,10 @@ impl SlurmOptions {
         if let Some(p) = self.poll_seconds
             && !(p.is_finite() && p > 0.0)
         {
-            return Err(field("slurm.poll_seconds", format!("{p} s is not positive")));
+            return Err(field(
+                "slurm.poll_seconds",
+                format!("{p} s is not positive"),
+            ));
         }
         for (name, value) in [
             ("slurm.partition", &self.partition),

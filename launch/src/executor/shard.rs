@@ -63,6 +63,9 @@ mod tests {
         write::<u8>(&path, &Err("it failed".into())).expect("write");
         assert_eq!(read::<u8>(&path), Some(Err("it failed".into())));
         assert_eq!(complete::<u8>(&path), None);
-        assert!(!path.exists(), "an error shard is removed, so its task runs again");
+        assert!(
+            !path.exists(),
+            "an error shard is removed, so its task runs again"
+        );
     }
 }

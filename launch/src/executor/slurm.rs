@@ -31,7 +31,11 @@ pub fn run<W: Work>(
         path: dir.clone(),
         message: e.to_string(),
     })?;
-    let name = job_name(&work.name(), &dir);
+    // Named by the folder's absolute path: a driver started again from elsewhere finds its tasks.
+    let name = job_name(
+        &work.name(),
+        &std::path::absolute(&dir).unwrap_or_else(|_| dir.clone()),
+    );
     let script = write_script(&dir, options, &work.task_args())?;
     let max = options.max_resubmissions.unwrap_or(DEFAULT_RESUBMISSIONS);
     let poll = Duration::from_secs_f64(options.poll_seconds.unwrap_or(DEFAULT_POLL_SECONDS));
@@ -220,7 +224,10 @@ fn sbatch(
         .arg("--parsable")
         .arg(format!("--array={}", array_spec(tasks)))
         .arg(format!("--job-name={name}"))
-        .arg(format!("--cpus-per-task={}", options.cpus_per_task.unwrap_or(1)))
+        .arg(format!(
+            "--cpus-per-task={}",
+            options.cpus_per_task.unwrap_or(1)
+        ))
         .arg("--open-mode=append")
         .arg("--output")
         .arg(dir.join("task-%a.out"));
@@ -235,22 +242,39 @@ fn sbatch(
     }
     command.args(&options.sbatch_args).arg(script);
     let text = output(command, "sbatch")?;
-    Ok(text.trim().split(';').next().unwrap_or_default().to_string())
+    Ok(text
+        .trim()
+        .split(';')
+        .next()
+        .unwrap_or_default()
+        .to_string())
 }
 
 /// The array indices of this work's tasks that are in the queue (pending, running, completing).
 fn queued(name: &str) -> Result<HashSet<usize>, ExecutorError> {
     let mut command = Command::new("squeue");
-    command.args(["--noheader", "--array", "--me", "--format=%K", "--name", name]);
+    command.args([
+        "--noheader",
+        "--array",
+        "--me",
+        "--format=%K",
+        "--name",
+        name,
+    ]);
     let text = output(command, "squeue")?;
     Ok(text.lines().filter_map(|l| l.trim().parse().ok()).collect())
 }
 
 /// Cancels every task of this work still in the queue.
 fn cancel(name: &str) {
-    let status = Command::new("scancel").args(["--me", "--name", name]).status();
+    let status = Command::new("scancel")
+        .args(["--me", "--name", name])
+        .status();
     if !status.is_ok_and(|s| s.success()) {
-        tracing::warn!(job = name, "scancel failed: the work's remaining tasks may still run");
+        tracing::warn!(
+            job = name,
+            "scancel failed: the work's remaining tasks may still run"
+        );
     }
 }
 
@@ -271,6 +295,11 @@ mod tests {
         let b = job_name("table2", Path::new("/runs/b/slurm"));
         assert_ne!(a, b);
         assert!(a.starts_with("yamor-table2-"), "{a}");
-        assert_eq!(job_name("evolve generation 3", Path::new("/x")).split('-').nth(3), Some("3"));
+        assert_eq!(
+            job_name("evolve generation 3", Path::new("/x"))
+                .split('-')
+                .nth(3),
+            Some("3")
+        );
     }
 }

@@ -21,9 +21,9 @@ pub use spec::{Row, Table2, Table2File};
 
 use crate::executor::{Executor, ExecutorError};
 use crate::plot::PlotError;
-use work::Table2Work;
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
+use work::Table2Work;
 
 /// `yamor experiment table2` failed.
 #[derive(Debug, thiserror::Error)]
