@@ -136,6 +136,45 @@ fn table2_with_a_tiny_budget_writes_the_table_the_csvs_and_the_figures() {
         std::fs::read_to_string(out.path().join("table2.md")).expect("table2.md"),
         md
     );
+
+    // Resuming the finished table runs nothing again (every run directory holds its shard,
+    // untouched) and writes the same table; resuming with another table is refused.
+    let shard = |r: &RunOutcome| r.dir.join(launch::experiment::table2::work::COMPLETE);
+    let times: Vec<_> = runs
+        .iter()
+        .map(|r| {
+            std::fs::metadata(shard(r))
+                .and_then(|m| m.modified())
+                .expect("shard")
+        })
+        .collect();
+    let again = run_table2(
+        &table,
+        out.path(),
+        &Executor::local(2),
+        true,
+        &indicatif::ProgressBar::hidden(),
+    )
+    .expect("resumed");
+    assert_eq!(again, runs);
+    for (r, t) in runs.iter().zip(&times) {
+        let now = std::fs::metadata(shard(r)).and_then(|m| m.modified());
+        assert_eq!(now.expect("shard"), *t, "{} ran again", r.dir.display());
+    }
+    assert_eq!(
+        std::fs::read_to_string(out.path().join("runs.csv")).expect("runs.csv"),
+        runs_csv
+    );
+    let other = self::table(3, 2.0);
+    let e = run_table2(
+        &other,
+        out.path(),
+        &Executor::local(2),
+        true,
+        &indicatif::ProgressBar::hidden(),
+    )
+    .expect_err("another table");
+    assert!(matches!(e, Table2Error::Differs { .. }), "{e}");
 }
 
 #[test]
@@ -193,6 +232,17 @@ fn a_bad_table2_file_is_refused_with_the_field_named() {
             "{body}: {e:?}"
         );
     }
+    // The executor's options are checked too, the field named.
+    let slurm = "fail = \"shoulder\"\nexecutor = \"slurm\"\n[slurm]\n";
+    let e = Table2::load(&write_file(
+        dir.path(),
+        &format!("{slurm}cpus_per_task = 0\n"),
+    ))
+    .expect_err("no CPU");
+    assert!(e.to_string().contains("'slurm.cpus_per_task'"), "{e}");
+    let e = Table2::load(&write_file(dir.path(), &format!("{slurm}queue = \"x\"\n")))
+        .expect_err("unknown field");
+    assert!(e.to_string().contains("queue"), "{e}");
     let ok = Table2::load(&write_file(dir.path(), "fail = \"shoulder\"\n")).expect("valid");
     let e = ok.with(Some(0), None).expect_err("no seeds");
     assert!(e.to_string().contains("'seeds'"), "{e}");
