@@ -49,7 +49,10 @@ fn cluster() {
 /// The Slurm executor with the test build's `yamor` and quick polling.
 fn slurm(extra: SlurmOptions) -> Executor {
     Executor::Slurm(SlurmOptions {
-        yamor: Some(PathBuf::from(env!("CARGO_BIN_EXE_yamor"))),
+        yamor: extra
+            .yamor
+            .clone()
+            .or_else(|| Some(PathBuf::from(env!("CARGO_BIN_EXE_yamor")))),
         poll_seconds: Some(0.5),
         ..extra
     })
@@ -387,4 +390,45 @@ fn a_killed_slurm_driver_started_again_finishes_without_running_a_run_twice() {
 #[test]
 fn a_killed_local_driver_started_again_finishes_without_redoing_completed_runs() {
     killed_and_resumed("local");
+}
+
+#[test]
+fn a_task_that_always_dies_is_submitted_again_then_the_driver_fails_naming_it() {
+    cluster();
+    let dir = tempfile::tempdir().expect("dir");
+    let out = dir.path().join("out");
+    let file = repo().join("experiments/tiny-sweep.toml");
+    // Every task's "yamor" exits 1 without a shard, as a task killed on its node would.
+    let executor = slurm(SlurmOptions {
+        yamor: Some(PathBuf::from("/bin/false")),
+        max_resubmissions: Some(1),
+        ..SlurmOptions::default()
+    });
+    let (o, f) = (out.clone(), file.clone());
+    let e = bounded(move || {
+        launch::experiment::link_sweep(&f, &o, &executor, false, &ProgressBar::hidden())
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    })
+    .recv_timeout(LIMIT)
+    .expect("the driver ends in time")
+    .expect_err("no task can succeed");
+    assert!(
+        e.contains("link-sweep: task ")
+            && e.contains("seed 1)")
+            && e.contains("ended 2 times without its result")
+            && e.contains("task-"),
+        "{e}"
+    );
+    // The driver cancelled the rest: nothing of the sweep stays in the queue.
+    let name = job_name("link-sweep", &out.join("slurm"));
+    let started = Instant::now();
+    while !queue(&name).is_empty() {
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "{:?}",
+            queue(&name)
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
 }
