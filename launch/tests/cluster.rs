@@ -123,23 +123,29 @@ fn table2_gives_the_same_runs_on_slurm_as_locally_even_with_a_task_cancelled_by_
         let executor = slurm(SlurmOptions::default());
         run_table2(&t, &out, &executor, false, &ProgressBar::hidden()).map_err(|e| e.to_string())
     });
-    // Cancel the first task seen running, once.
+    // Cancel the first task seen running its run (its start line is in its log), once.
     let name = job_name("table2", &slurm_out.join("slurm"));
     let started = Instant::now();
-    let cancelled = loop {
+    let index = 'found: loop {
         assert!(started.elapsed() < LIMIT, "no task of {name} ever ran");
-        if let Some((id, _)) = queue(&name).into_iter().find(|(_, s)| s == "R") {
-            let ok = Command::new("scancel").arg(&id).status().expect("scancel");
-            assert!(ok.success());
-            break id;
+        for (id, state) in queue(&name) {
+            let Some(index) = id.rsplit('_').next().and_then(|i| i.parse::<usize>().ok()) else {
+                continue;
+            };
+            let log = std::fs::read_to_string(log_path(&slurm_out.join("slurm"), index));
+            // Task i is row i / 2, seed i % 2 + 1; one that already wrote its shard is done.
+            let row = ["random", "evolved", "failure"][index.min(5) / 2];
+            let done = slurm_out
+                .join(format!("{row}/seed-{}/result.postcard", index % 2 + 1))
+                .exists();
+            if state == "R" && !done && log.is_ok_and(|l| l.contains("launch::executor::task")) {
+                let ok = Command::new("scancel").arg(&id).status().expect("scancel");
+                assert!(ok.success());
+                break 'found index;
+            }
         }
         std::thread::sleep(Duration::from_millis(100));
     };
-    let index: usize = cancelled
-        .rsplit('_')
-        .next()
-        .and_then(|i| i.parse().ok())
-        .expect("an array task id");
 
     // Meanwhile the same table locally.
     run_table2(
