@@ -24,6 +24,14 @@ need_chromium() {
     fi
 }
 
+# The Slurm executor's tests (launch/tests/cluster.rs) run against a real one-node cluster:
+# installed if missing and started here (the tests start it themselves too, idempotently), and
+# stopped when this script ends.
+need_slurm() {
+    scripts/slurm-local.sh start
+    trap 'scripts/slurm-local.sh stop' EXIT
+}
+
 # One build of everything the tests need (dependencies at opt-level 3, see Cargo.toml); the
 # cross-process tests use its binaries in target/debug.
 build() {
@@ -35,5 +43,6 @@ run_tests() {
 }
 
 need_chromium
+need_slurm
 build
 run_tests "$@"

@@ -11,6 +11,8 @@
 //!   `yamor experiment table2`, the paper's Table II and Fig. 4-6.
 //! - [`cli`]: the command line; [`console`]: logs and progress on stderr; [`outcome`]: the
 //!   last lines of a run.
+//! - [`executor`]: where an experiment's runs execute: local threads or Slurm job arrays, and
+//!   `yamor task`, one run in its own process.
 //! - [`supervisor`]: the process supervisor of a multi-process run (`yamor run`, `yamor ps`).
 //! - [`world_figure`]: the fitness figure of a run whose world changed (`[[world.change]]`).
 
@@ -19,6 +21,7 @@ pub mod bench;
 pub mod cli;
 pub mod console;
 pub mod evolve;
+pub mod executor;
 pub mod experiment;
 pub mod fault_report;
 pub mod inject;

@@ -11,9 +11,13 @@
 //! keep_telemetry = false           # keep telemetry.csv and poses.csv of every run, not the first's
 //! [world]                          # optional: the world of every run, as in a scenario
 //! friction = 0.8
+//! executor = "local"               # or "slurm": every run a Slurm array task (docs/cluster.md)
+//! [slurm]                          # optional: partition, account, time_limit, cpus_per_task, ...
+//! partition = "main"
 //! ```
 
 use super::Table2Error;
+use crate::executor::{ExecutorKind, SlurmOptions};
 use protocol::Robot;
 use protocol::fault::{DeadServo, FaultsSpec, KillSpec};
 use protocol::scenario::{MAX_DURATION, OptimizerSpec, OptimizerStart, Scenario};
@@ -86,6 +90,12 @@ pub struct Table2File {
     /// defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub world: Option<protocol::scenario::WorldSection>,
+    /// Where the runs are executed (`--executor` overrides it); not part of the table as run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<ExecutorKind>,
+    /// The Slurm executor's options (docs/cluster.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slurm: Option<SlurmOptions>,
 }
 
 fn default_seeds() -> u64 {
@@ -189,6 +199,12 @@ impl Table2 {
                 "trajectory_window",
                 format!("{} s is not positive", file.trajectory_window),
             ));
+        }
+        if let Some(slurm) = &file.slurm {
+            slurm.validate().map_err(|source| Table2Error::Executor {
+                file: path.to_path_buf(),
+                source,
+            })?;
         }
         let table = Table2 {
             file,
