@@ -179,6 +179,13 @@ fn run(args: RunArgs) -> Result<()> {
 
 fn ps() -> Result<()> {
     let runs = list_runs(&registry::default_dir());
+    // Run domains a killed supervisor left without a registry entry, found from their files.
+    for (domain, n) in launch::supervisor::stale::sweep(&runs) {
+        eprintln!(
+            "removed the stale run domain {} ({n} entries)",
+            domain.prefix
+        );
+    }
     if runs.is_empty() {
         println!("no live runs");
     } else {

@@ -62,7 +62,7 @@ pub fn binary_dir() -> Result<PathBuf, RunError> {
     Ok(dir)
 }
 
-/// How often a crashed master is started again over a run.
+/// How often a master that crashed unplanned is started again over a run.
 pub const MASTER_RESTARTS: u32 = 3;
 
 /// The processes of a run of `scenario` in `run_dir`: the physics server (the clock), the
@@ -74,10 +74,11 @@ pub fn plan(scenario: &Scenario, run_id: u64, run_dir: &Path, binaries: &Path) -
             binaries.join("physics-server"),
             Role::Clock,
         ),
-        // A crashed master is started again: it resumes from its checkpoint.
+        // A crashed master is started again: it resumes from its checkpoint. Each scheduled
+        // death has its restart, on top of those for unplanned crashes.
         ProcessSpec::new("master", binaries.join("master-node"), Role::Participant).restart(
             RestartPolicy::OnFailure {
-                max_restarts: MASTER_RESTARTS,
+                max_restarts: MASTER_RESTARTS + scenario.faults.master.len() as u32,
             },
         ),
     ];

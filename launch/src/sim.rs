@@ -6,7 +6,7 @@ use indicatif::ProgressBar;
 use master_node::MasterLogic;
 use master_node::progress::OptimizationProgress;
 use master_node::records::{RecordError, Records};
-use master_node::setup::{OptimizerSetupError, master_for};
+use master_node::setup::{OptimizerSetupError, master_for, master_in};
 use master_node::topology::TopologyLog;
 use physics_server::BuildError;
 use physics_server::faults::FaultLog;
@@ -87,7 +87,16 @@ pub fn run_with_master(
     let mut topology = TopologyLog::new(dir.path());
     let names: Vec<String> = sim.robot().modules.iter().map(|m| m.id.clone()).collect();
     progress.set_length(ticks);
+    sim.emulate_master_deaths();
     for k in 0..ticks {
+        // A master that died in the last tick is started again, as the supervisor does: from
+        // the checkpoint in the run directory, its records and topology log afresh.
+        if sim.master_restart_due() {
+            let (master, resumed) = master_in(scenario, dir.path())?;
+            records = Records::create(&master, sim.robot(), dir.path())?;
+            topology = TopologyLog::new(dir.path());
+            sim.restart_master(master, resumed);
+        }
         let row = sim.step();
         tick_records.write(row)?;
         track.push(row.root.position);

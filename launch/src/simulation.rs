@@ -14,6 +14,7 @@
 //! queues.
 
 use master_node::broadcast::{Broadcast, BroadcastReport};
+use master_node::deaths::ScheduledDeaths;
 use master_node::topology::FailureWatch;
 use master_node::{EvaluationRecord, Master, MasterLogic, OptimizingMasterError, ParameterChange};
 use module_node::CpgNetwork;
@@ -36,8 +37,8 @@ pub struct SimConfig {
     pub world: WorldConfig,
     /// Parameter changes the master sends, at their ticks.
     pub changes: Vec<ParameterChange>,
-    /// Module deaths and restarts (the master's deaths are for the multi-process run only: in one
-    /// process there is no master process to kill).
+    /// Module deaths and restarts, and the master's deaths (emulated only when the caller
+    /// restarts the master: [`Simulation::emulate_master_deaths`]).
     pub faults: FaultSchedule,
     /// Every link's Bluetooth emulation (default: the plain bus).
     pub links: LinkPlan,
@@ -50,6 +51,7 @@ pub struct Simulation {
     cpg: CpgNetwork,
     master: MasterLogic,
     broadcast: Broadcast,
+    links: LinkPlan,
     acks: Vec<u64>,
     sent: Vec<ParameterMessage>,
     evaluation: Option<EvaluationRecord>,
@@ -60,6 +62,14 @@ pub struct Simulation {
     events: Vec<(Tick, FaultEvent)>,
     /// The topology the master sent during the last tick.
     topology: Option<FailedSet>,
+    /// The master's scheduled deaths done, when they are emulated.
+    master_deaths: Option<ScheduledDeaths>,
+    /// The tick the master (its latest instance) began at.
+    master_began: Tick,
+    /// The master died during the last tick and was not restarted yet.
+    master_down: bool,
+    /// The master was restarted: it rejoins (and resumes, if `resume`) in the next tick.
+    master_rejoins: Option<bool>,
 }
 
 impl SimConfig {
@@ -96,6 +106,7 @@ impl Simulation {
             core: ServerCore::new(&robot, &config.world)?,
             cpg: CpgNetwork::with_links(&robot, config.seed, &config.links),
             broadcast: Broadcast::new(&robot, &config.links),
+            links: config.links.clone(),
             acks: vec![0; robot.len()],
             master,
             robot,
@@ -106,7 +117,41 @@ impl Simulation {
             watch: FailureWatch::default(),
             events: Vec::new(),
             topology: None,
+            master_deaths: None,
+            master_began: 0,
+            master_down: false,
+            master_rejoins: None,
         })
+    }
+
+    /// From now on the master dies at its scheduled ticks (the scenario's `kill_master`), as the
+    /// master process does: it does nothing in the tick of its death, and the caller starts a
+    /// new one ([`Simulation::restart_master`]) before the next tick, as the physics server
+    /// holds the clock for the new process in lockstep.
+    pub fn emulate_master_deaths(&mut self) {
+        self.master_deaths = Some(ScheduledDeaths::default());
+    }
+
+    /// Whether the master died during the last tick and waits for [`Simulation::restart_master`].
+    pub fn master_restart_due(&self) -> bool {
+        self.master_down
+    }
+
+    /// A new master takes the dead one's place, as a new master process does: `master` is what
+    /// `master_node::setup::master_in` gives (resumed from the checkpoint, or new), with a
+    /// broadcast to match and no topology known yet. It rejoins in the next tick.
+    pub fn restart_master(&mut self, master: MasterLogic, resumed: bool) {
+        self.master = master;
+        self.broadcast = if resumed {
+            Broadcast::resumed(&self.robot, &self.links)
+        } else {
+            Broadcast::new(&self.robot, &self.links)
+        };
+        self.watch = FailureWatch::default();
+        self.master_error = None;
+        self.master_began = self.core.tick();
+        self.master_down = false;
+        self.master_rejoins = Some(resumed);
     }
 
     /// The master.
@@ -174,6 +219,34 @@ impl Simulation {
         self.core.tick() as f64 * TICK
     }
 
+    /// The master's start of tick `tick`: whether it takes part (false: it is dead, or dies
+    /// now). A restarted master rejoins, and resumes its interrupted evaluation, as the master
+    /// process does at its first tick.
+    fn master_step(&mut self, tick: Tick) -> bool {
+        if self.master_down {
+            return false;
+        }
+        if let Some(resumed) = self.master_rejoins.take() {
+            self.events.push((tick, FaultEvent::MasterBack));
+            if resumed
+                && let MasterLogic::Optimizing(m) = &mut self.master
+                && let Err(e) = m.resume(tick, &mut self.sent)
+            {
+                self.master_error.get_or_insert(e);
+            }
+        }
+        if let Some(deaths) = self.master_deaths.as_mut()
+            && deaths.due(&self.faults.master, self.master_began, tick)
+        {
+            deaths.count();
+            self.master_down = true;
+            let how = Detection::Scheduled;
+            self.events.push((tick, FaultEvent::MasterGone { how }));
+            return false;
+        }
+        true
+    }
+
     /// Runs one tick and returns its record: the state at the tick's start and the commands
     /// issued during it.
     pub fn step(&mut self) -> &TelemetryRow {
@@ -187,7 +260,7 @@ impl Simulation {
                 self.cpg.kill(i);
             }
             if self.faults.restart(i) == Some(tick) {
-                self.cpg.restart(i);
+                self.cpg.restart(i, self.core.failed());
             }
         }
         let failed = self.core.failed();
@@ -221,6 +294,10 @@ impl Simulation {
         self.sent.clear();
         let root = self.core.row().root.position;
         self.evaluation = None;
+        if !self.master_step(tick) {
+            self.core.finish_tick();
+            return self.core.row();
+        }
         if let Some(topology) = self.watch.update(failed) {
             self.cpg.send_topology(tick, topology);
             self.topology = Some(topology);

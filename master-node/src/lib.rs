@@ -17,6 +17,7 @@
 
 pub mod broadcast;
 pub mod checkpoint;
+pub mod deaths;
 pub mod evolve;
 mod logic;
 pub mod node;

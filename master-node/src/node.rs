@@ -18,13 +18,14 @@
 //! At the end it writes `broadcast.toml` (vectors, resends, acknowledgements).
 
 use crate::broadcast::Broadcast;
+use crate::deaths::{DEATHS_FILE, ScheduledDeaths};
 use crate::records::{RecordError, Records};
 use crate::setup::{OptimizerSetupError, master_in};
 use crate::topology::{FailureWatch, TopologyLog};
 use crate::{MasterLogic, OptimizingMasterError};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, SENDER_MASTER, TickError,
-    TopologyMessage, TopologyPublisher, encode_parameters,
+    TopologyMessage, TopologyPublisher, encode_parameters, reach_new_subscribers,
 };
 use protocol::fault::FailedSet;
 use protocol::message::{ParameterMessage, Tick};
@@ -145,6 +146,9 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
     let mut report = MasterReport::default();
     let mut sent = Vec::new();
     let mut first = true;
+    // Scheduled deaths done by earlier processes of the master; this one's first tick.
+    let mut deaths = ScheduledDeaths::load(&options.run_dir);
+    let mut first_tick: Option<Tick> = None;
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
         sent.clear();
@@ -158,8 +162,12 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
                 "resumed: the interrupted evaluation starts again here"
             );
         }
-        if !resumed && scenario.faults.master.contains(&k) {
+        let began = *first_tick.get_or_insert(k);
+        if deaths.due(&scenario.faults.master, began, k) {
             tracing::error!(tick = k, "the scenario kills the master now");
+            if let Err(e) = deaths.record(&options.run_dir) {
+                tracing::error!("cannot count the death in {DEATHS_FILE}: {e}");
+            }
             // SAFETY: raise(3) of SIGKILL on this process: the scheduled, real death.
             unsafe { libc::raise(libc::SIGKILL) };
         }
@@ -185,6 +193,13 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
             publish(&parameters, run_id, k, seq, vector)?;
             report.vectors += 1;
             tracing::info!(tick = k, seq, changes = sent.len(), "parameters sent");
+        }
+        // A process that subscribed since the last tick (a restarted module) gets the latest
+        // vector and topology now, before its start tick (the server waited for its hello before
+        // this tick): iceoryx2 hands a publisher's history to new subscribers only here or at the
+        // next send.
+        if let Err(e) = reach_new_subscribers(&parameters, &topology) {
+            tracing::warn!("cannot reach new subscribers: {e}");
         }
         barrier.acknowledge(k, master.wants_stop())?;
         report.ticks += 1;

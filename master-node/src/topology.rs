@@ -39,7 +39,7 @@ pub struct TopologyLog {
 }
 
 impl TopologyLog {
-    /// Records into `dir/topology.csv` (created at the first change).
+    /// Records into `dir/topology.csv` (created at the first change, appended to if it exists).
     pub fn new(dir: &Path) -> TopologyLog {
         TopologyLog {
             path: dir.join("topology.csv"),
@@ -64,8 +64,14 @@ impl TopologyLog {
             .collect();
         tracing::warn!(tick, failed = ?failed_ids, rerouted = ?rerouted, "topology sent");
         if self.file.is_none() {
-            let mut file = std::fs::File::create(&self.path)?;
-            writeln!(file, "tick,time_s,failed,rerouted")?;
+            // Appended to: a restarted master goes on with its predecessor's file.
+            let mut file = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(&self.path)?;
+            if file.metadata()?.len() == 0 {
+                writeln!(file, "tick,time_s,failed,rerouted")?;
+            }
             self.file = Some(file);
         }
         if let Some(file) = self.file.as_mut() {

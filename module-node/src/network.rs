@@ -167,9 +167,10 @@ impl CpgNetwork {
     }
 
     /// A new process of module `module` starts at tick `next_tick`, from its initial state, with
-    /// fresh links and what the bus keeps: its ancestors' latest states, the latest vector and
-    /// topology.
-    pub fn restart(&mut self, module: ModuleIndex) {
+    /// fresh links and what the bus keeps: its live ancestors' latest states (those in `failed`,
+    /// the physics server's failed set at this tick, vanished from the bus with their
+    /// processes), the latest vector and topology.
+    pub fn restart(&mut self, module: ModuleIndex, failed: FailedSet) {
         let Some(fw) = Firmware::for_robot(&self.robot, module, self.seed) else {
             return;
         };
@@ -180,6 +181,9 @@ impl CpgNetwork {
             inbox.topology(sent, failed);
         }
         for a in ancestors(&self.robot, module) {
+            if failed.contains(a) {
+                continue;
+            }
             if let Some((sent, state)) = self.latest_state[a] {
                 inbox.state(a, sent, state);
             }

@@ -184,8 +184,9 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
             unsafe { libc::raise(libc::SIGKILL) };
         }
         // Everything that arrived, in order; then what was sent before a restarted process's
-        // start is held back (the newest of each source), the rest goes to the inbox.
-        received.clear();
+        // start is held back (the newest of each source), the rest goes to the inbox. What a
+        // restarted process receives before its start tick that was sent at or after it (a
+        // process that lags sees the next tick's states early) waits in `received` for it.
         for (ancestor, sub) in &state_subscribers {
             while let Ok(Some(sample)) = sub.receive() {
                 let env: StateEnvelope = *sample.payload();
@@ -232,13 +233,23 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
             }
         }
         if k < start {
+            received.retain(|r| !held(r));
             continue; // a restarted module waits for its tick, silent
         }
         if k == start && start > 0 {
             // A fresh inbox gets the held-back history first, as in the in-process runner.
             inbox = ModuleInbox::new(&robot, me, &scenario.links);
+            // Only the live ancestors' states: a dead one's vanished from the bus with its
+            // resources (when it died, the server removed them), whenever this process
+            // subscribed.
+            let failed = FailedSet(tick.failed);
+            let live: Vec<usize> = my_ancestors
+                .iter()
+                .copied()
+                .filter(|&a| !failed.contains(a))
+                .collect();
             if let Some(h) = history.take() {
-                h.into_inbox(&mut inbox, &my_ancestors);
+                h.into_inbox(&mut inbox, &live);
             }
             firmware = firmware.starting_at(k);
             tracing::warn!(tick = k, "restarted: joining the run");

@@ -2,7 +2,7 @@
 //! event (a module's death detected, a module rejoining, the master gone or back), with its tick.
 //! The file is created at the first event and flushed at every row.
 
-use protocol::bus::{BusDomain, SENDER_MASTER, remove_dead_nodes};
+use protocol::bus::{BusDomain, ListedNode, NodeLiveness, SENDER_MASTER, list_nodes};
 use protocol::message::Tick;
 use std::fs::File;
 use std::io::Write;
@@ -13,6 +13,10 @@ use std::path::{Path, PathBuf};
 pub enum Detection {
     /// iceoryx2 reported the process's node dead (its resources were removed).
     DeadNode,
+    /// The process's node is gone from the domain: another process removed the dead node first.
+    NodeRemoved,
+    /// A new process of the participant said hello: the one waited for is gone.
+    Replaced,
     /// It missed [`crate::node::MAX_MISSES`] deadlines in a row.
     MissedDeadlines,
     /// The scenario scheduled it (the in-process runner, which has no processes).
@@ -23,6 +27,8 @@ impl Detection {
     fn name(self) -> &'static str {
         match self {
             Detection::DeadNode => "dead node",
+            Detection::NodeRemoved => "node removed",
+            Detection::Replaced => "new process",
             Detection::MissedDeadlines => "missed deadlines",
             Detection::Scheduled => "scheduled",
         }
@@ -98,20 +104,102 @@ impl FaultLog {
     }
 }
 
-/// The participants whose processes died, by their senders (module index or
-/// [`SENDER_MASTER`]), after removing their stale iceoryx2 resources.
-pub fn dead_participants(domain: &BusDomain) -> Vec<u32> {
-    match remove_dead_nodes(domain) {
-        Ok(names) => names
+/// The sender (module index or [`SENDER_MASTER`]) a node name stands for.
+fn sender_of(name: &str) -> Option<u32> {
+    match name {
+        "master" => Some(SENDER_MASTER),
+        other => other.strip_prefix("module-")?.parse().ok(),
+    }
+}
+
+/// Which of the `awaited` participants (senders that have not answered the tick yet) are dead,
+/// given the domain's node listing, and how that shows:
+///
+/// - a node of theirs is listed dead ([`Detection::DeadNode`]; whoever removes it afterwards);
+/// - no node of theirs is listed at all ([`Detection::NodeRemoved`]): their process died and
+///   another process removed its node first. Every participant has a node while it is waited
+///   for (it said hello before, and a restarted one is waited for only after its hello), so a
+///   missing node is a death. Not concluded while the listing holds a node it cannot name.
+///
+/// Both rules together make the detection independent of who cleans up dead nodes.
+pub fn dead_among(nodes: &[ListedNode], awaited: &[u32]) -> Vec<(u32, Detection)> {
+    let named = |s: u32, liveness: NodeLiveness| {
+        nodes
             .iter()
-            .filter_map(|name| match name.as_str() {
-                "master" => Some(SENDER_MASTER),
-                other => other.strip_prefix("module-")?.parse().ok(),
-            })
-            .collect(),
+            .any(|n| n.liveness == liveness && n.name.as_deref().and_then(sender_of) == Some(s))
+    };
+    let all_named = nodes
+        .iter()
+        .all(|n| n.name.is_some() && n.liveness != NodeLiveness::Unknown);
+    let mut dead = Vec::new();
+    for &s in awaited {
+        if named(s, NodeLiveness::Dead) {
+            dead.push((s, Detection::DeadNode));
+        } else if all_named && !named(s, NodeLiveness::Alive) {
+            dead.push((s, Detection::NodeRemoved));
+        }
+    }
+    dead
+}
+
+/// [`dead_among`] the nodes of `domain`, after removing the stale resources of the dead ones
+/// (the physics server is the only process that removes them; `protocol::bus::Bus::open`).
+pub fn dead_participants(domain: &BusDomain, awaited: &[u32]) -> Vec<(u32, Detection)> {
+    match list_nodes(domain, true) {
+        Ok(nodes) => dead_among(&nodes, awaited),
         Err(e) => {
             tracing::warn!("cannot look for dead nodes: {e}");
             Vec::new()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn node(name: &str, liveness: NodeLiveness) -> ListedNode {
+        ListedNode {
+            name: Some(name.into()),
+            liveness,
+        }
+    }
+
+    #[test]
+    fn a_participant_whose_dead_node_another_process_removed_is_dead_all_the_same() {
+        // module-3 died and a restarted process of module-5 removed its node before the server
+        // looked: the listing no longer has it.
+        let nodes = [
+            node("physics-server", NodeLiveness::Alive),
+            node("master", NodeLiveness::Alive),
+            node("module-5", NodeLiveness::Alive),
+        ];
+        assert_eq!(
+            dead_among(&nodes, &[3, 5]),
+            vec![(3, Detection::NodeRemoved)]
+        );
+    }
+
+    #[test]
+    fn a_dead_node_is_dead_and_an_unreadable_listing_concludes_nothing_from_absence() {
+        let mut nodes = vec![
+            node("master", NodeLiveness::Dead),
+            node("module-1", NodeLiveness::Alive),
+        ];
+        assert_eq!(
+            dead_among(&nodes, &[SENDER_MASTER, 1, 2]),
+            vec![
+                (SENDER_MASTER, Detection::DeadNode),
+                (2, Detection::NodeRemoved)
+            ]
+        );
+        nodes.push(ListedNode {
+            name: None,
+            liveness: NodeLiveness::Unknown,
+        });
+        assert_eq!(
+            dead_among(&nodes, &[SENDER_MASTER, 2]),
+            vec![(SENDER_MASTER, Detection::DeadNode)]
+        );
     }
 }

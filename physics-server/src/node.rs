@@ -96,6 +96,14 @@ impl Roll {
         }
     }
 
+    fn sender(&self, slot: usize) -> u32 {
+        if slot == self.modules {
+            SENDER_MASTER
+        } else {
+            slot as u32
+        }
+    }
+
     fn senders(&self) -> impl Iterator<Item = u32> + '_ {
         (0..self.modules as u32).chain(std::iter::once(SENDER_MASTER))
     }
@@ -153,6 +161,12 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let mut waited = vec![true; roll.modules + 1];
     let mut misses = vec![0u32; roll.modules + 1];
     let mut dropped: Vec<String> = Vec::new();
+    // Who said hello during the last tick, and who said hello since their death (a new process
+    // is there, subscribed to the ticks).
+    let mut hellos = vec![false; roll.modules + 1];
+    let mut greeted = vec![false; roll.modules + 1];
+    // The master is dead and a new process of it is expected (lockstep: the clock waits for it).
+    let mut master_expected = false;
     let mut ran = 0;
     for k in 0..ticks {
         if stop_requested(stop) {
@@ -183,15 +197,40 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         };
         message.angles[..roll.modules].copy_from_slice(&row.angles);
         message.acks[..roll.modules].copy_from_slice(core.acks());
-        // A module scheduled to come back at this tick is waited for again.
+        // A module scheduled to come back at this tick is waited for again; in lockstep the
+        // clock first waits for its new process to say hello (so that it gets this tick), and
+        // for a dead master's new process, which thus always rejoins at the tick after its death.
+        let mut expected: Vec<usize> = Vec::new();
         for (i, w) in waited.iter_mut().enumerate().take(roll.modules) {
             if scenario.faults.restart(i) == Some(k) {
                 *w = true;
             }
+            if hello_due(&scenario, i, k) {
+                expected.push(i);
+            }
+        }
+        if std::mem::take(&mut master_expected) {
+            expected.push(roll.modules);
+        }
+        if !realtime {
+            let until = Instant::now() + options.startup_timeout;
+            let hello = HelloWait {
+                run_id: options.run_id,
+                until,
+                stop,
+            };
+            hello.wait(
+                &roll,
+                (&answers, &listener),
+                &expected,
+                &mut greeted,
+                &mut counters,
+            );
         }
         publish_tick(&tick_pub, &tick_notify, message)?;
         let wait_until = tick_start + if realtime { tick_length } else { deadline };
         answered.iter_mut().for_each(|a| *a = false);
+        hellos.iter_mut().for_each(|h| *h = false);
         let mut dead = collect(
             Tick {
                 k,
@@ -202,22 +241,31 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             &roll,
             (&answers, &listener),
             &mut core,
-            (&mut answered, &waited),
+            (&mut answered, &waited, &mut hellos),
             &mut counters,
         );
-        if realtime && k % 10 == 0 && waited.iter().zip(&answered).any(|(w, a)| *w && !*a) {
-            dead = faults::dead_participants(&options.bus);
+        if realtime && k % 10 == 0 {
+            let awaited = awaited(&roll, &answered, &waited);
+            if !awaited.is_empty() {
+                dead = faults::dead_participants(&options.bus, &awaited);
+            }
         }
         let fault_error = record_error(&faults_path);
-        for s in dead {
+        for (s, how) in dead {
             let Some(i) = roll.slot(s) else { continue };
             if !waited[i] || answered[i] {
                 continue;
             }
             waited[i] = false;
             misses[i] = 0;
-            let event = participant_failed(&mut core, &roll, i, &scenario, Detection::DeadNode);
+            // A hello in the tick of the death is the new process's already.
+            greeted[i] = hellos[i];
+            master_expected |= i == roll.modules;
+            let event = participant_failed(&mut core, &roll, i, &scenario, how);
             log.record(k, event, &names).map_err(&fault_error)?;
+        }
+        for (g, (h, w)) in greeted.iter_mut().zip(hellos.iter().zip(&waited)) {
+            *g |= *h && !*w;
         }
         for s in roll.senders() {
             let Some(i) = roll.slot(s) else { continue };
@@ -225,6 +273,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                 misses[i] = 0;
                 if !waited[i] || core.failed().contains(i) {
                     waited[i] = true;
+                    greeted[i] = false;
                     tracing::warn!(
                         tick = k,
                         who = roll.name(s),
@@ -259,6 +308,8 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                         who = roll.name(s),
                         "missed {MAX_MISSES} deadlines in a row: no longer waited for"
                     );
+                    greeted[i] = hellos[i];
+                    master_expected |= i == roll.modules;
                     let how = Detection::MissedDeadlines;
                     let event = participant_failed(&mut core, &roll, i, &scenario, how);
                     log.record(k, event, &names).map_err(&fault_error)?;
@@ -407,6 +458,74 @@ fn wait_for_hellos(
     }
 }
 
+/// Whether the clock waits for module `i`'s new process before tick `k`: the tick before its
+/// restart, so that during that tick the master hands it the latest vector and topology and its
+/// live ancestors send it their states, as the in-process runner gives them at the restart
+/// (or at the restart tick itself when it follows the death at once: no new process can be
+/// there before).
+fn hello_due(scenario: &Scenario, i: usize, k: u64) -> bool {
+    match (scenario.faults.death(i), scenario.faults.restart(i)) {
+        (Some(d), Some(r)) if r >= d + 2 => k + 1 == r,
+        (_, Some(r)) => k == r,
+        _ => false,
+    }
+}
+
+/// The senders waited for that have not answered.
+fn awaited(roll: &Roll, answered: &[bool], waited: &[bool]) -> Vec<u32> {
+    roll.senders()
+        .filter(|&s| roll.slot(s).is_some_and(|i| waited[i] && !answered[i]))
+        .collect()
+}
+
+/// Before a tick: waiting for the hello of new processes (restarted modules, the master).
+struct HelloWait<'a> {
+    run_id: u64,
+    until: Instant,
+    stop: &'a AtomicBool,
+}
+
+impl HelloWait<'_> {
+    /// Waits until every slot in `expected` has `greeted`, noting every hello drained; gives up
+    /// (with a warning) at `until` or on a stop request. Answers that are not hellos are late:
+    /// no tick is open.
+    fn wait(
+        &self,
+        roll: &Roll,
+        (answers, listener): (&AnswerSubscriber, &AnswerListener),
+        expected: &[usize],
+        greeted: &mut [bool],
+        counters: &mut Counters,
+    ) {
+        let mut late = 0;
+        loop {
+            drain(answers, self.run_id, counters, |a| {
+                match (a.kind, roll.slot(a.header.sender)) {
+                    (answer_kind::HELLO, Some(slot)) => greeted[slot] = true,
+                    _ => late += 1,
+                }
+            });
+            if expected.iter().all(|&i| greeted[i]) {
+                break;
+            }
+            if Instant::now() >= self.until || stop_requested(self.stop) {
+                let missing: Vec<String> = expected
+                    .iter()
+                    .filter(|&&i| !greeted[i])
+                    .map(|&i| roll.name(roll.sender(i)))
+                    .collect();
+                tracing::warn!(
+                    ?missing,
+                    "new processes did not say hello in time: going on"
+                );
+                break;
+            }
+            let _ = listener.timed_wait(|_| {}, Duration::from_millis(5));
+        }
+        counters.late += late;
+    }
+}
+
 /// Lockstep participants that miss this many deadlines in a row are no longer waited for.
 pub const MAX_MISSES: u32 = 3;
 
@@ -432,9 +551,9 @@ fn collect(
     roll: &Roll,
     (answers, listener): (&AnswerSubscriber, &AnswerListener),
     core: &mut ServerCore,
-    (answered, waited): (&mut [bool], &[bool]),
+    (answered, waited, hellos): (&mut [bool], &[bool], &mut [bool]),
     counters: &mut Counters,
-) -> Vec<u32> {
+) -> Vec<(u32, Detection)> {
     let Tick {
         k,
         run_id,
@@ -443,7 +562,7 @@ fn collect(
     } = tick;
     let started = Instant::now();
     let mut next_check = started + DEAD_CHECK;
-    let mut dead: Vec<u32> = Vec::new();
+    let mut dead: Vec<(u32, Detection)> = Vec::new();
     let mut gone = vec![false; waited.len()];
     let mut late = 0;
     let mut stop_asked = false;
@@ -453,6 +572,7 @@ fn collect(
                 return;
             };
             if a.kind == answer_kind::HELLO {
+                hellos[slot] = true;
                 return;
             }
             if a.header.tick != k {
@@ -472,6 +592,13 @@ fn collect(
                 _ => {}
             }
         });
+        // A new process of a participant still waited for: the one waited for is dead.
+        for (i, h) in hellos.iter().enumerate() {
+            if *h && waited[i] && !answered[i] && !gone[i] {
+                gone[i] = true;
+                dead.push((roll.sender(i), Detection::Replaced));
+            }
+        }
         let complete = |answered: &[bool], gone: &[bool]| {
             answered
                 .iter()
@@ -490,10 +617,17 @@ fn collect(
             && now >= next_check
         {
             next_check = now + DEAD_CHECK;
-            for s in crate::faults::dead_participants(domain) {
+            let awaited: Vec<u32> = roll
+                .senders()
+                .filter(|&s| {
+                    roll.slot(s)
+                        .is_some_and(|i| waited[i] && !answered[i] && !gone[i])
+                })
+                .collect();
+            for (s, how) in crate::faults::dead_participants(domain, &awaited) {
                 if let Some(i) = roll.slot(s) {
                     gone[i] = true;
-                    dead.push(s);
+                    dead.push((s, how));
                 }
             }
             if complete(answered, &gone) {

@@ -180,15 +180,18 @@ pub(super) fn findable(spec: &ProcessSpec) -> bool {
 }
 
 /// Linux: the child gets SIGKILL if the supervisor's thread dies (even by SIGKILL), so a killed
-/// supervisor leaves no module running. The supervisor's runtime is single-threaded, on the
+/// supervisor leaves no module running; and its umask is 077, so that the files it creates
+/// (the bus's shared memory among them) are readable and writable by the run's user only. The supervisor's runtime is single-threaded, on the
 /// thread that called `supervise`, which outlives every child.
 #[cfg(target_os = "linux")]
 fn die_with_parent(cmd: &mut tokio::process::Command) {
     let parent = std::process::id();
     // SAFETY: the closure runs between fork and exec and only makes async-signal-safe calls
-    // (prctl, getppid, _exit); it allocates nothing.
+    // (umask, prctl, getppid, _exit); it allocates nothing.
     unsafe {
         cmd.pre_exec(move || {
+            // What the run's processes create is theirs alone (docs/security.md).
+            libc::umask(0o077);
             if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
                 return Err(std::io::Error::last_os_error());
             }

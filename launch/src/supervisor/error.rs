@@ -52,6 +52,11 @@ pub enum SuperviseError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error("cannot create the run's private bus folder {path}: {source}")]
+    BusRoot {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error(transparent)]
     Spawn(#[from] SpawnError),
     #[error(transparent)]

@@ -7,6 +7,7 @@
 //! - `run` and `ladder`: watching the run, restarts, and the stop ladder
 //!   (grace, SIGTERM, term, SIGKILL, reap).
 //! - [`registry`]: the live-run registry behind `yamor ps` ([`list_runs`], [`PsTable`]).
+//! - [`stale`]: run domains left on disk by a killed supervisor, found from their files.
 //! - [`BusDomain`] (from `protocol::bus`): the run's own iceoryx2 domain and its removal.
 //!
 //! [`supervise`] blocks: it runs its own single-threaded tokio runtime, so callers need none.
@@ -22,6 +23,7 @@ pub mod outcome;
 pub mod registry;
 mod run;
 pub mod spec;
+pub mod stale;
 mod wake;
 
 pub use control::{request_restart, restart_request};
@@ -69,6 +71,7 @@ pub fn supervise_with(
         entry: registry::entry_path(&plan.registry, plan.run_id),
     };
     registry::write(&plan.registry, &run::entry(plan))?;
+    private_bus_root(&plan.bus)?;
     tracing::info!(
         run_id = plan.run_id,
         run_dir = %plan.run_dir.display(),
@@ -90,6 +93,35 @@ pub fn supervise_with(
     outcome.removed_bus_entries = removed;
     outcome.wall = started.elapsed();
     Ok(outcome)
+}
+
+/// Creates the run's bus folder readable, writable and searchable by the run's user only
+/// (mode 0700: nothing iceoryx2 puts inside is reachable by another user, whatever its own
+/// mode), inside `<tmp>/yamor-bus`, which every user's runs share (created sticky and open to
+/// all, as `/tmp` is).
+fn private_bus_root(bus: &BusDomain) -> Result<(), SuperviseError> {
+    use std::os::unix::fs::{DirBuilderExt, PermissionsExt};
+    let io = |path: &std::path::Path| {
+        let path = path.to_path_buf();
+        move |source| SuperviseError::BusRoot { path, source }
+    };
+    if let Some(shared) = bus.root.parent()
+        && !shared.exists()
+    {
+        std::fs::DirBuilder::new()
+            .recursive(true)
+            .create(shared)
+            .map_err(io(shared))?;
+        // Another run may have created it at the same moment: only set the mode if it is ours.
+        let _ = std::fs::set_permissions(shared, std::fs::Permissions::from_mode(0o1777));
+    }
+    match std::fs::DirBuilder::new().mode(0o700).create(&bus.root) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(io(&bus.root)(e)),
+    }
+    std::fs::set_permissions(&bus.root, std::fs::Permissions::from_mode(0o700))
+        .map_err(io(&bus.root))
 }
 
 /// Removes the run's bus resources and registry entry when the run ends, and on the way out of

@@ -115,7 +115,9 @@ pub fn write(registry: &Path, run: &LiveRun) -> Result<PathBuf, RegistryError> {
     Ok(path)
 }
 
-/// Whether a process with this pid exists (a zombie counts; EPERM counts as alive).
+/// Whether a process with this pid exists and runs (EPERM counts as alive). A zombie is not
+/// alive: it has exited and holds nothing, it only waits to be reaped (for the children of a
+/// killed supervisor, by whoever adopted them, which may take seconds).
 pub fn pid_alive(pid: u32) -> bool {
     let Ok(pid) = libc::pid_t::try_from(pid) else {
         return false;
@@ -125,8 +127,24 @@ pub fn pid_alive(pid: u32) -> bool {
     }
     // SAFETY: kill with signal 0 only checks that the process exists and may be signalled.
     let rc = unsafe { libc::kill(pid, 0) };
-    rc == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+    let exists = rc == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM);
+    exists && !zombie(pid)
 }
+
+/// Whether `/proc/<pid>/stat` says the process has exited (state `Z` zombie or `X` dead).
+fn zombie(pid: libc::pid_t) -> bool {
+    let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
+        return false;
+    };
+    // "pid (comm) S ...": the name may hold spaces and parentheses, the state follows the last ')'.
+    stat.rfind(')')
+        .and_then(|i| stat[i + 1..].split_whitespace().next())
+        .is_some_and(|state| state == "Z" || state == "X")
+}
+
+/// How long `yamor ps` waits for the processes of a run whose supervisor died to end (they get
+/// SIGKILL with their parent's death, see `child::die_with_parent`) before it leaves them.
+pub const ORPHAN_GRACE: std::time::Duration = std::time::Duration::from_secs(3);
 
 fn read_entry(path: &Path) -> Option<LiveRun> {
     let text = std::fs::read_to_string(path).ok()?;
@@ -171,14 +189,23 @@ pub fn list_runs(registry: &Path) -> Vec<LiveRun> {
 }
 
 /// Deletes the entry of a run whose supervisor died, and its bus resources too when none of its
-/// processes is left (they are the run's own; orphans still running keep them).
+/// processes is left (they are the run's own; orphans still running keep them), waiting up to
+/// [`ORPHAN_GRACE`] for them to die of their parent's death.
 fn remove_stale(path: &Path, run: &LiveRun) {
     tracing::info!(run_id = run.run_id, path = %path.display(), "removing stale run entry");
     if let Err(e) = std::fs::remove_file(path) {
         tracing::warn!(path = %path.display(), error = %e, "cannot remove stale entry");
     }
-    if run.processes.iter().any(|p| pid_alive(p.pid)) {
-        return;
+    let until = std::time::Instant::now() + ORPHAN_GRACE;
+    while run.processes.iter().any(|p| pid_alive(p.pid)) {
+        if std::time::Instant::now() >= until {
+            tracing::warn!(
+                run_id = run.run_id,
+                "processes of a dead supervisor still run: bus kept"
+            );
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
     }
     let bus = BusDomain {
         prefix: run.bus_prefix.clone(),

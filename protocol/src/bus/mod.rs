@@ -26,10 +26,11 @@ pub use payload::{
     TickMessage, TopologyMessage, answer_kind,
 };
 pub use services::{
-    AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError,
-    ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber, TickListener,
-    TickNotifier, TickPublisher, TickSubscriber, TopologyPublisher, TopologySubscriber,
-    decode_parameters, encode_parameters, remove_dead_nodes,
+    AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError, ListedNode,
+    NodeLiveness, ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber,
+    TickListener, TickNotifier, TickPublisher, TickSubscriber, TopologyPublisher,
+    TopologySubscriber, decode_parameters, encode_parameters, list_nodes, reach_new_subscribers,
+    remove_dead_nodes,
 };
 
 /// Environment variable naming the run's iceoryx2 prefix.

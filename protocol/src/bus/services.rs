@@ -8,6 +8,7 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
 /// Publishes ticks (the physics server).
@@ -66,31 +67,71 @@ fn domain_config(domain: &BusDomain) -> Result<Config, BusError> {
     Ok(config)
 }
 
+/// What iceoryx2's node listing says about one node of the domain.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum NodeLiveness {
+    /// Its process is alive.
+    Alive,
+    /// Its process died without cleaning up.
+    Dead,
+    /// It cannot be told (no permission, or a node half created or half removed).
+    Unknown,
+}
+
+/// One node of a listing: its name (`None` when the listing could not read it) and liveness.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ListedNode {
+    pub name: Option<String>,
+    pub liveness: NodeLiveness,
+}
+
 /// Removes the stale resources of every dead node in `domain` (a process killed without
 /// cleaning up) and returns the names of those nodes.
 pub fn remove_dead_nodes(domain: &BusDomain) -> Result<Vec<String>, BusError> {
-    remove_dead_nodes_in(&domain_config(domain)?)
+    Ok(list_nodes(domain, true)?
+        .into_iter()
+        .filter(|n| n.liveness == NodeLiveness::Dead)
+        .map(|n| n.name.unwrap_or_else(|| "unnamed".into()))
+        .collect())
 }
 
-fn remove_dead_nodes_in(config: &Config) -> Result<Vec<String>, BusError> {
-    let mut dead = Vec::new();
+/// Every node of `domain` and its liveness; with `remove_dead`, removes the stale resources of
+/// the dead ones. A dead node stays dead in the answer when its removal fails (for instance
+/// because another process is removing it at the same moment: iceoryx2's
+/// `AnotherInstanceIsCleaningUpTheNode`), so that what the caller learns does not depend on who
+/// cleans up.
+pub fn list_nodes(domain: &BusDomain, remove_dead: bool) -> Result<Vec<ListedNode>, BusError> {
+    list_nodes_in(&domain_config(domain)?, remove_dead)
+}
+
+fn list_nodes_in(config: &Config, remove_dead: bool) -> Result<Vec<ListedNode>, BusError> {
+    let mut nodes = Vec::new();
     Node::<ipc::Service>::list(config, |state| {
-        if let NodeState::Dead(view) = state {
-            let name = view
-                .details()
-                .as_ref()
-                .map_or_else(|| "unnamed".to_string(), |d| d.name().to_string());
-            match view.try_remove_stale_resources() {
-                Ok(()) => dead.push(name),
-                Err(e) => {
-                    tracing::warn!(node = %name, "cannot remove a dead node's resources: {e:?}")
+        let listed = match state {
+            NodeState::Alive(view) => ListedNode {
+                name: view.details().as_ref().map(|d| d.name().to_string()),
+                liveness: NodeLiveness::Alive,
+            },
+            NodeState::Dead(view) => {
+                let name = view.details().as_ref().map(|d| d.name().to_string());
+                if remove_dead && let Err(e) = view.try_remove_stale_resources() {
+                    tracing::warn!(node = ?name, "cannot remove a dead node's resources: {e:?}");
+                }
+                ListedNode {
+                    name,
+                    liveness: NodeLiveness::Dead,
                 }
             }
-        }
+            NodeState::Inaccessible(_) | NodeState::Undefined(_) => ListedNode {
+                name: None,
+                liveness: NodeLiveness::Unknown,
+            },
+        };
+        nodes.push(listed);
         CallbackProgression::Continue
     })
     .map_err(|e| BusError::Domain(format!("cannot list the nodes: {e:?}")))?;
-    Ok(dead)
+    Ok(nodes)
 }
 
 /// Largest encoded parameter vector, bytes: postcard of its sequence number and `MAX_MODULES`
@@ -113,13 +154,13 @@ fn err(service: &str) -> impl Fn(String) -> BusError + '_ {
 impl Bus {
     /// Creates this process's node `name` in `domain`, for a robot of `modules` modules.
     ///
-    /// First removes what dead nodes of the domain left behind (a killed predecessor's ports
-    /// would otherwise keep their places in the services).
+    /// It leaves dead nodes alone: only the physics server removes them (in
+    /// [`remove_dead_nodes`], while it waits for a tick's answers), so that a restarted process
+    /// cannot remove a node that has just died before the server has seen it dead
+    /// (docs/model.md, "Faults"). A dead predecessor's ports keep their places in the services
+    /// until then; every service has spare places for that (`max_nodes`).
     pub fn open(name: &str, domain: &BusDomain, modules: usize) -> Result<Bus, BusError> {
         let config = domain_config(domain)?;
-        for dead in remove_dead_nodes_in(&config)? {
-            tracing::info!(node = %dead, "removed the stale resources of a dead node");
-        }
         let node_name = NodeName::new(name).map_err(|e| BusError::Node {
             node: name.to_string(),
             message: format!("{e:?}"),
@@ -399,6 +440,26 @@ impl Bus {
             .create()
             .map_err(port(PARAMETERS))
     }
+}
+
+/// Hands the master's latest vector and topology (the services' history) to the processes that
+/// subscribed since the master's last send: iceoryx2 delivers a publisher's history to a new
+/// subscriber only at a send or here. The master calls it every tick, so that a restarted module
+/// has them before its start tick.
+pub fn reach_new_subscribers(
+    parameters: &ParameterPublisher,
+    topology: &TopologyPublisher,
+) -> Result<(), BusError> {
+    let fail = |service: &str, e: String| BusError::Send {
+        service: service.to_string(),
+        message: e,
+    };
+    parameters
+        .update_connections()
+        .map_err(|e| fail(PARAMETERS, format!("{e:?}")))?;
+    topology
+        .update_connections()
+        .map_err(|e| fail(TOPOLOGY, format!("{e:?}")))
 }
 
 fn port<E: std::fmt::Debug>(service: &str) -> impl Fn(E) -> BusError + '_ {

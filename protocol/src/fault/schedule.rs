@@ -11,10 +11,11 @@
 //! [faults.chaos]                   # optional: kill a random live module every `every` s
 //! every = 15.0
 //! seed = 3
+//! restart = 5.0                    # optional: each victim rejoins 5 s after its death
 //! ```
 //!
-//! `kill_master = [30.0]` kills the master at those times; the supervisor starts it again and
-//! it resumes from its checkpoint.
+//! `kill_master = [30.0]` kills the master at those times (at least 2 ticks apart); the
+//! supervisor starts it again and it resumes from its checkpoint, every time.
 
 use crate::message::Tick;
 use crate::robot::{ModuleIndex, Robot};
@@ -56,6 +57,10 @@ pub struct ChaosSpec {
     /// Seed of the choice (default: the scenario's seed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+    /// A new process of each victim rejoins this many simulated seconds after its death
+    /// (default: never). Each module still dies at most once.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restart: Option<f64>,
 }
 
 /// The `[faults]` section.
@@ -146,6 +151,14 @@ impl FaultSchedule {
                     format!("{} s is not at least 1 s", chaos.every),
                 ));
             }
+            if let Some(r) = chaos.restart
+                && !(r.is_finite() && r >= TICK)
+            {
+                return Err((
+                    "faults.chaos.restart",
+                    format!("{r} s is not at least one tick ({TICK} s)"),
+                ));
+            }
             let mut rng =
                 rand_chacha::ChaCha8Rng::seed_from_u64(chaos.seed.unwrap_or(seed) ^ 0xC4A0_5EED);
             let mut t = chaos.every;
@@ -157,12 +170,26 @@ impl FaultSchedule {
                     break;
                 }
                 let m = live[rng.random_range(0..live.len())];
-                modules[m] = Some((ticks(t), None));
+                let back = chaos.restart.map(|r| t + r).filter(|&b| b < duration);
+                modules[m] = Some((ticks(t), back.map(ticks)));
                 t += chaos.every;
             }
         }
         let mut master: Vec<Tick> = spec.kill_master.iter().map(|&t| ticks(t)).collect();
         master.sort_unstable();
+        // Each death must be seen, and the master's rejoin too: in lockstep the new process
+        // rejoins at the tick after the death, so the next death must come later still.
+        if let Some(w) = master.windows(2).find(|w| w[1] < w[0] + 2) {
+            return Err((
+                "faults.kill_master",
+                format!(
+                    "deaths at {} s and {} s are less than 2 ticks (0.02 s) apart: the master \
+                     rejoins at the tick after a death and must live a tick before the next",
+                    w[0] as f64 * TICK,
+                    w[1] as f64 * TICK
+                ),
+            ));
+        }
         Ok(FaultSchedule {
             policy: spec.policy,
             modules,
