@@ -225,3 +225,75 @@ fn a_plan_without_a_clock_is_refused_before_anything_starts() {
     assert!(matches!(err, SuperviseError::Plan(_)), "{err}");
     assert!(!plan.run_dir.exists());
 }
+
+#[test]
+fn a_zombie_is_not_alive() {
+    let child = std::process::Command::new("true")
+        .spawn()
+        .expect("true starts");
+    let pid = child.id();
+    // Not reaped: it stays a zombie until `wait`.
+    let until = Instant::now() + Duration::from_secs(10);
+    while registry::pid_alive(pid) {
+        assert!(Instant::now() < until, "the exited child counts as alive");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).expect("still in /proc");
+    assert!(stat.contains(") Z "), "{stat}");
+    let mut child = child;
+    child.wait().expect("reaped");
+}
+
+/// Fake files of a run domain, `age` old.
+fn old_domain_files(bus: &BusDomain, age: Duration) -> Vec<PathBuf> {
+    let files = vec![
+        PathBuf::from(format!("/dev/shm/{}abc", bus.prefix)),
+        bus.root.join("nodes").join("node"),
+    ];
+    std::fs::create_dir_all(bus.root.join("nodes")).expect("bus root");
+    for f in &files {
+        std::fs::write(f, b"x").expect("fake file");
+    }
+    let then = std::time::SystemTime::now() - age;
+    for f in files.iter().chain([&bus.root]) {
+        let file = std::fs::File::open(f).expect("open");
+        file.set_modified(then).expect("set mtime");
+    }
+    files
+}
+
+#[test]
+fn a_stale_run_domain_without_a_registry_entry_is_found_from_its_files_and_removed() {
+    let bus = BusDomain::for_run(0xdead_0000_0000 + u64::from(std::process::id()));
+    let files = old_domain_files(&bus, Duration::from_secs(60));
+    let removed = launch::supervisor::stale::sweep(&[]);
+    assert!(
+        removed.iter().any(|(d, _)| *d == bus),
+        "not swept: {removed:?}"
+    );
+    for f in &files {
+        assert!(!f.exists(), "{} is left", f.display());
+    }
+    assert!(!bus.root.exists());
+}
+
+#[test]
+fn a_run_domain_a_live_process_owns_or_a_young_one_is_left_alone() {
+    let owned = BusDomain::for_run(0xbeef_0000_0000 + u64::from(std::process::id()));
+    let young = BusDomain::for_run(0xcafe_0000_0000 + u64::from(std::process::id()));
+    old_domain_files(&owned, Duration::from_secs(60));
+    old_domain_files(&young, Duration::ZERO);
+    // A child of the run not yet on the bus carries the domain's prefix in its environment.
+    let mut owner = std::process::Command::new("sleep")
+        .arg("30")
+        .env(launch::supervisor::ENV_BUS_PREFIX, &owned.prefix)
+        .spawn()
+        .expect("sleep starts");
+    let removed = launch::supervisor::stale::sweep(&[]);
+    let _ = owner.kill();
+    let _ = owner.wait();
+    assert!(!removed.iter().any(|(d, _)| *d == owned || *d == young));
+    assert!(owned.root.exists() && young.root.exists());
+    owned.remove_resources().expect("clean up");
+    young.remove_resources().expect("clean up");
+}

@@ -134,6 +134,35 @@ fn list_nodes_in(config: &Config, remove_dead: bool) -> Result<Vec<ListedNode>, 
     Ok(nodes)
 }
 
+/// Takes group and other access away from the domain's shared-memory files: iceoryx2 makes its
+/// per-domain node counter (`*.global_mgmt`) readable and writable by everyone; every other
+/// file it creates is its owner's only (docs/security.md). Every process does this once its
+/// node exists, so the counter is open to others only between its creation and the first
+/// process's next step.
+fn private_shm(domain: &BusDomain) {
+    use std::os::unix::fs::PermissionsExt;
+    let Ok(entries) = std::fs::read_dir(super::SHM_DIR) else {
+        return;
+    };
+    for e in entries.flatten() {
+        if !e
+            .file_name()
+            .as_encoded_bytes()
+            .starts_with(domain.prefix.as_bytes())
+        {
+            continue;
+        }
+        let Ok(meta) = e.metadata() else { continue };
+        let mode = meta.permissions().mode();
+        if mode & 0o077 != 0
+            && let Err(err) =
+                std::fs::set_permissions(e.path(), std::fs::Permissions::from_mode(mode & 0o700))
+        {
+            tracing::warn!(path = %e.path().display(), "cannot make a bus file private: {err}");
+        }
+    }
+}
+
 /// Largest encoded parameter vector, bytes: postcard of its sequence number and `MAX_MODULES`
 /// entries, with margin.
 const MAX_PARAMETER_BYTES: usize = crate::robot::MAX_MODULES * 32 + 32;
@@ -174,6 +203,7 @@ impl Bus {
                 node: name.to_string(),
                 message: format!("{e:?}"),
             })?;
+        private_shm(domain);
         Ok(Bus { node, modules })
     }
 
