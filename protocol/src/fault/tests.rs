@@ -160,3 +160,28 @@ fn a_restarted_module_is_dead_only_between_its_death_and_restart() {
     assert!(!f.dead_at(3, 500));
     assert_eq!(f.restart(3), Some(500));
 }
+
+#[test]
+fn master_deaths_less_than_two_ticks_apart_are_refused_naming_both_times() {
+    let r = chain();
+    let e = FaultSchedule::new(&spec("kill_master = [5.0, 2.0, 5.01]\n"), &r, 20.0, 1)
+        .expect_err("5 s and 5.01 s are one tick apart");
+    assert_eq!(e.0, "faults.kill_master");
+    assert!(e.1.contains("5 s and 5.01 s"), "{}", e.1);
+    let ok = FaultSchedule::new(&spec("kill_master = [5.0, 2.0, 5.02]\n"), &r, 20.0, 1);
+    assert_eq!(ok.expect("two ticks apart").master, vec![200, 500, 502]);
+}
+
+#[test]
+fn chaos_with_restarts_brings_every_victim_back_after_its_delay_within_the_run() {
+    let r = chain();
+    let s = spec("[chaos]\nevery = 2.0\nseed = 9\nrestart = 3.0\n");
+    let f = FaultSchedule::new(&s, &r, 11.0, 1).expect("valid");
+    for m in 1..r.len() {
+        let d = f.death(m).expect("dies");
+        // Deaths at 2, 4, 6, 8, 10 s; back 3 s later unless that is past the run's 11 s.
+        assert_eq!(f.restart(m), (d + 300 < 1100).then_some(d + 300), "module {m}");
+    }
+    let bad = FaultSchedule::new(&spec("[chaos]\nevery = 2.0\nrestart = 0.0\n"), &r, 11.0, 1);
+    assert_eq!(bad.expect_err("no delay").0, "faults.chaos.restart");
+}
