@@ -167,6 +167,9 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let mut greeted = vec![false; roll.modules + 1];
     // The master is dead and a new process of it is expected (lockstep: the clock waits for it).
     let mut master_expected = false;
+    // Participants waited for again before their first answer (a new master): their answer is
+    // a rejoin.
+    let mut rejoining = vec![false; roll.modules + 1];
     let mut ran = 0;
     for k in 0..ticks {
         if stop_requested(stop) {
@@ -226,6 +229,12 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                 &mut greeted,
                 &mut counters,
             );
+            // A new master that said hello is waited for from this tick on: it rejoins now.
+            let m = roll.modules;
+            if expected.contains(&m) && greeted[m] && !waited[m] {
+                waited[m] = true;
+                rejoining[m] = true;
+            }
         }
         publish_tick(&tick_pub, &tick_notify, message)?;
         let wait_until = tick_start + if realtime { tick_length } else { deadline };
@@ -271,7 +280,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             let Some(i) = roll.slot(s) else { continue };
             if answered[i] {
                 misses[i] = 0;
-                if !waited[i] || core.failed().contains(i) {
+                if !waited[i] || std::mem::take(&mut rejoining[i]) || core.failed().contains(i) {
                     waited[i] = true;
                     greeted[i] = false;
                     tracing::warn!(

@@ -180,7 +180,11 @@ fn chaos_with_restarts_brings_every_victim_back_after_its_delay_within_the_run()
     for m in 1..r.len() {
         let d = f.death(m).expect("dies");
         // Deaths at 2, 4, 6, 8, 10 s; back 3 s later unless that is past the run's 11 s.
-        assert_eq!(f.restart(m), (d + 300 < 1100).then_some(d + 300), "module {m}");
+        assert_eq!(
+            f.restart(m),
+            (d + 300 < 1100).then_some(d + 300),
+            "module {m}"
+        );
     }
     let bad = FaultSchedule::new(&spec("[chaos]\nevery = 2.0\nrestart = 0.0\n"), &r, 11.0, 1);
     assert_eq!(bad.expect_err("no delay").0, "faults.chaos.restart");
