@@ -28,12 +28,15 @@ for ((i = 0; i < n; i++)); do
   seed=$((first + i))
   # The schedule, drawn from the seed: chaos every 1-3 s, victims back after 0.5-3.5 s, and
   # 0-2 master deaths.
+  # (Every $RANDOM is drawn here, never inside $(...): a subshell reseeds it.)
   RANDOM=$seed
   every=$((1 + RANDOM % 3))
-  back=$(awk -v r=$RANDOM 'BEGIN { printf "%.2f", 0.5 + (r % 300) / 100 }')
+  r=$RANDOM
+  back=$(awk -v r="$r" 'BEGIN { printf "%.2f", 0.5 + (r % 300) / 100 }')
   masters="" count=$((RANDOM % 3))
   for ((m = 0; m < count; m++)); do
-    t=$(awk -v r=$RANDOM -v d="$duration" 'BEGIN { printf "%.2f", 1 + (r % int((d - 2) * 10)) / 10 }')
+    r=$RANDOM
+    t=$(awk -v r="$r" -v d="$duration" 'BEGIN { printf "%.2f", 1 + (r % int((d - 2) * 10)) / 10 }')
     masters="${masters:+$masters, }$t"
   done
   scenario="$work/soak-$seed.toml"

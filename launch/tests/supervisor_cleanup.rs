@@ -266,11 +266,8 @@ fn old_domain_files(bus: &BusDomain, age: Duration) -> Vec<PathBuf> {
 fn a_stale_run_domain_without_a_registry_entry_is_found_from_its_files_and_removed() {
     let bus = BusDomain::for_run(0xdead_0000_0000 + u64::from(std::process::id()));
     let files = old_domain_files(&bus, Duration::from_secs(60));
-    let removed = launch::supervisor::stale::sweep(&[]);
-    assert!(
-        removed.iter().any(|(d, _)| *d == bus),
-        "not swept: {removed:?}"
-    );
+    // (Another test's sweep, or a `yamor ps` elsewhere, may have removed it first.)
+    launch::supervisor::stale::sweep(&[]);
     for f in &files {
         assert!(!f.exists(), "{} is left", f.display());
     }
