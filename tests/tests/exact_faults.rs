@@ -115,6 +115,7 @@ fn a_death_is_detected_in_its_tick_even_when_another_process_removes_the_dead_no
     let removed = removed.join().expect("the cleaner ends");
     assert!(b.status.success(), "{}", text(&b));
     let faults = read(&many, "faults.csv");
+    eprintln!("the cleaner removed {removed} dead nodes; faults.csv:\n{faults}");
     assert!(faults.contains("100,1,failed,shoulder,"), "{faults}");
     assert!(faults.contains("200,2,failed,tail,"), "{faults}");
     assert!(faults.contains("300,3,rejoined,shoulder,"), "{faults}");
