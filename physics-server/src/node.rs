@@ -23,6 +23,9 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+mod rejoin;
+use rejoin::{HelloWait, hello_due};
+
 /// How the server process is started.
 #[derive(Debug, Clone)]
 pub struct ServerOptions {
@@ -317,8 +320,8 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                         who = roll.name(s),
                         "missed {MAX_MISSES} deadlines in a row: no longer waited for"
                     );
+                    // (A hung master is not replaced: no new one is waited for.)
                     greeted[i] = hellos[i];
-                    master_expected |= i == roll.modules;
                     let how = Detection::MissedDeadlines;
                     let event = participant_failed(&mut core, &roll, i, &scenario, how);
                     log.record(k, event, &names).map_err(&fault_error)?;
@@ -467,72 +470,11 @@ fn wait_for_hellos(
     }
 }
 
-/// Whether the clock waits for module `i`'s new process before tick `k`: the tick before its
-/// restart, so that during that tick the master hands it the latest vector and topology and its
-/// live ancestors send it their states, as the in-process runner gives them at the restart
-/// (or at the restart tick itself when it follows the death at once: no new process can be
-/// there before).
-fn hello_due(scenario: &Scenario, i: usize, k: u64) -> bool {
-    match (scenario.faults.death(i), scenario.faults.restart(i)) {
-        (Some(d), Some(r)) if r >= d + 2 => k + 1 == r,
-        (_, Some(r)) => k == r,
-        _ => false,
-    }
-}
-
 /// The senders waited for that have not answered.
 fn awaited(roll: &Roll, answered: &[bool], waited: &[bool]) -> Vec<u32> {
     roll.senders()
         .filter(|&s| roll.slot(s).is_some_and(|i| waited[i] && !answered[i]))
         .collect()
-}
-
-/// Before a tick: waiting for the hello of new processes (restarted modules, the master).
-struct HelloWait<'a> {
-    run_id: u64,
-    until: Instant,
-    stop: &'a AtomicBool,
-}
-
-impl HelloWait<'_> {
-    /// Waits until every slot in `expected` has `greeted`, noting every hello drained; gives up
-    /// (with a warning) at `until` or on a stop request. Answers that are not hellos are late:
-    /// no tick is open.
-    fn wait(
-        &self,
-        roll: &Roll,
-        (answers, listener): (&AnswerSubscriber, &AnswerListener),
-        expected: &[usize],
-        greeted: &mut [bool],
-        counters: &mut Counters,
-    ) {
-        let mut late = 0;
-        loop {
-            drain(answers, self.run_id, counters, |a| {
-                match (a.kind, roll.slot(a.header.sender)) {
-                    (answer_kind::HELLO, Some(slot)) => greeted[slot] = true,
-                    _ => late += 1,
-                }
-            });
-            if expected.iter().all(|&i| greeted[i]) {
-                break;
-            }
-            if Instant::now() >= self.until || stop_requested(self.stop) {
-                let missing: Vec<String> = expected
-                    .iter()
-                    .filter(|&&i| !greeted[i])
-                    .map(|&i| roll.name(roll.sender(i)))
-                    .collect();
-                tracing::warn!(
-                    ?missing,
-                    "new processes did not say hello in time: going on"
-                );
-                break;
-            }
-            let _ = listener.timed_wait(|_| {}, Duration::from_millis(5));
-        }
-        counters.late += late;
-    }
 }
 
 /// Lockstep participants that miss this many deadlines in a row are no longer waited for.
