@@ -70,4 +70,3 @@ impl HelloWait<'_> {
         counters.late += late;
     }
 }
-
