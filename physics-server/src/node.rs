@@ -23,6 +23,9 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+mod rejoin;
+use rejoin::{HelloWait, hello_due};
+
 /// How the server process is started.
 #[derive(Debug, Clone)]
 pub struct ServerOptions {
@@ -96,6 +99,14 @@ impl Roll {
         }
     }
 
+    fn sender(&self, slot: usize) -> u32 {
+        if slot == self.modules {
+            SENDER_MASTER
+        } else {
+            slot as u32
+        }
+    }
+
     fn senders(&self) -> impl Iterator<Item = u32> + '_ {
         (0..self.modules as u32).chain(std::iter::once(SENDER_MASTER))
     }
@@ -155,6 +166,15 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let mut waited = vec![true; roll.modules + 1];
     let mut misses = vec![0u32; roll.modules + 1];
     let mut dropped: Vec<String> = Vec::new();
+    // Who said hello during the last tick, and who said hello since their death (a new process
+    // is there, subscribed to the ticks).
+    let mut hellos = vec![false; roll.modules + 1];
+    let mut greeted = vec![false; roll.modules + 1];
+    // The master is dead and a new process of it is expected (lockstep: the clock waits for it).
+    let mut master_expected = false;
+    // Participants waited for again before their first answer (a new master): their answer is
+    // a rejoin.
+    let mut rejoining = vec![false; roll.modules + 1];
     let mut ran = 0;
     for k in 0..ticks {
         if stop_requested(stop) {
@@ -185,15 +205,46 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         };
         message.angles[..roll.modules].copy_from_slice(&row.angles);
         message.acks[..roll.modules].copy_from_slice(core.acks());
-        // A module scheduled to come back at this tick is waited for again.
+        // A module scheduled to come back at this tick is waited for again; in lockstep the
+        // clock first waits for its new process to say hello (so that it gets this tick), and
+        // for a dead master's new process, which thus always rejoins at the tick after its death.
+        let mut expected: Vec<usize> = Vec::new();
         for (i, w) in waited.iter_mut().enumerate().take(roll.modules) {
             if scenario.faults.restart(i) == Some(k) {
                 *w = true;
+            }
+            if hello_due(&scenario, i, k) {
+                expected.push(i);
+            }
+        }
+        if std::mem::take(&mut master_expected) {
+            expected.push(roll.modules);
+        }
+        if !realtime {
+            let until = Instant::now() + options.startup_timeout;
+            let hello = HelloWait {
+                run_id: options.run_id,
+                until,
+                stop,
+            };
+            hello.wait(
+                &roll,
+                (&answers, &listener),
+                &expected,
+                &mut greeted,
+                &mut counters,
+            );
+            // A new master that said hello is waited for from this tick on: it rejoins now.
+            let m = roll.modules;
+            if expected.contains(&m) && greeted[m] && !waited[m] {
+                waited[m] = true;
+                rejoining[m] = true;
             }
         }
         publish_tick(&tick_pub, &tick_notify, message)?;
         let wait_until = tick_start + if realtime { tick_length } else { deadline };
         answered.iter_mut().for_each(|a| *a = false);
+        hellos.iter_mut().for_each(|h| *h = false);
         let mut dead = collect(
             Tick {
                 k,
@@ -204,29 +255,39 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             &roll,
             (&answers, &listener),
             &mut core,
-            (&mut answered, &waited),
+            (&mut answered, &waited, &mut hellos),
             &mut counters,
         );
-        if realtime && k % 10 == 0 && waited.iter().zip(&answered).any(|(w, a)| *w && !*a) {
-            dead = faults::dead_participants(&options.bus);
+        if realtime && k % 10 == 0 {
+            let awaited = awaited(&roll, &answered, &waited);
+            if !awaited.is_empty() {
+                dead = faults::dead_participants(&options.bus, &awaited);
+            }
         }
         let fault_error = record_error(&faults_path);
-        for s in dead {
+        for (s, how) in dead {
             let Some(i) = roll.slot(s) else { continue };
             if !waited[i] || answered[i] {
                 continue;
             }
             waited[i] = false;
             misses[i] = 0;
-            let event = participant_failed(&mut core, &roll, i, &scenario, Detection::DeadNode);
+            // A hello in the tick of the death is the new process's already.
+            greeted[i] = hellos[i];
+            master_expected |= i == roll.modules;
+            let event = participant_failed(&mut core, &roll, i, &scenario, how);
             log.record(k, event, &names).map_err(&fault_error)?;
+        }
+        for (g, (h, w)) in greeted.iter_mut().zip(hellos.iter().zip(&waited)) {
+            *g |= *h && !*w;
         }
         for s in roll.senders() {
             let Some(i) = roll.slot(s) else { continue };
             if answered[i] {
                 misses[i] = 0;
-                if !waited[i] || core.failed().contains(i) {
+                if !waited[i] || std::mem::take(&mut rejoining[i]) || core.failed().contains(i) {
                     waited[i] = true;
+                    greeted[i] = false;
                     tracing::warn!(
                         tick = k,
                         who = roll.name(s),
@@ -261,6 +322,8 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                         who = roll.name(s),
                         "missed {MAX_MISSES} deadlines in a row: no longer waited for"
                     );
+                    // (A hung master is not replaced: no new one is waited for.)
+                    greeted[i] = hellos[i];
                     let how = Detection::MissedDeadlines;
                     let event = participant_failed(&mut core, &roll, i, &scenario, how);
                     log.record(k, event, &names).map_err(&fault_error)?;
@@ -409,6 +472,13 @@ fn wait_for_hellos(
     }
 }
 
+/// The senders waited for that have not answered.
+fn awaited(roll: &Roll, answered: &[bool], waited: &[bool]) -> Vec<u32> {
+    roll.senders()
+        .filter(|&s| roll.slot(s).is_some_and(|i| waited[i] && !answered[i]))
+        .collect()
+}
+
 /// Lockstep participants that miss this many deadlines in a row are no longer waited for.
 pub const MAX_MISSES: u32 = 3;
 
@@ -434,9 +504,9 @@ fn collect(
     roll: &Roll,
     (answers, listener): (&AnswerSubscriber, &AnswerListener),
     core: &mut ServerCore,
-    (answered, waited): (&mut [bool], &[bool]),
+    (answered, waited, hellos): (&mut [bool], &[bool], &mut [bool]),
     counters: &mut Counters,
-) -> Vec<u32> {
+) -> Vec<(u32, Detection)> {
     let Tick {
         k,
         run_id,
@@ -445,7 +515,7 @@ fn collect(
     } = tick;
     let started = Instant::now();
     let mut next_check = started + DEAD_CHECK;
-    let mut dead: Vec<u32> = Vec::new();
+    let mut dead: Vec<(u32, Detection)> = Vec::new();
     let mut gone = vec![false; waited.len()];
     let mut late = 0;
     let mut stop_asked = false;
@@ -455,6 +525,7 @@ fn collect(
                 return;
             };
             if a.kind == answer_kind::HELLO {
+                hellos[slot] = true;
                 return;
             }
             if a.header.tick != k {
@@ -474,6 +545,13 @@ fn collect(
                 _ => {}
             }
         });
+        // A new process of a participant still waited for: the one waited for is dead.
+        for (i, h) in hellos.iter().enumerate() {
+            if *h && waited[i] && !answered[i] && !gone[i] {
+                gone[i] = true;
+                dead.push((roll.sender(i), Detection::Replaced));
+            }
+        }
         let complete = |answered: &[bool], gone: &[bool]| {
             answered
                 .iter()
@@ -492,10 +570,17 @@ fn collect(
             && now >= next_check
         {
             next_check = now + DEAD_CHECK;
-            for s in crate::faults::dead_participants(domain) {
+            let awaited: Vec<u32> = roll
+                .senders()
+                .filter(|&s| {
+                    roll.slot(s)
+                        .is_some_and(|i| waited[i] && !answered[i] && !gone[i])
+                })
+                .collect();
+            for (s, how) in crate::faults::dead_participants(domain, &awaited) {
                 if let Some(i) = roll.slot(s) {
                     gone[i] = true;
-                    dead.push(s);
+                    dead.push((s, how));
                 }
             }
             if complete(answered, &gone) {
