@@ -114,7 +114,12 @@ Examples:
     Experiment(ExperimentCommand),
     /// One task of an experiment in this process, as a Slurm array task runs it
     /// (docs/cluster.md).
-    #[command(hide = true)]
+    #[command(
+        hide = true,
+        after_help = "\
+Example (what a Slurm array task of `yamor experiment table2 --executor slurm` runs):
+  yamor task table2 runs/table2 --index 3"
+    )]
     Task(TaskArgs),
 }
 

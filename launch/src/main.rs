@@ -529,8 +529,7 @@ fn table2(args: launch::cli::Table2Args) -> Result<()> {
     .with_context(context)?;
     let started = std::time::Instant::now();
     let progress = runs_bar("table2");
-    let runs =
-        run_table2(&table, &out, &executor, resume, progress.bar()).with_context(context)?;
+    let runs = run_table2(&table, &out, &executor, resume, progress.bar()).with_context(context)?;
     progress.finish();
     println!("{}", markdown_table(&runs));
     let wall = started.elapsed().as_secs_f64();
