@@ -274,7 +274,7 @@ impl std::fmt::Display for EvolveBenchReport {
 /// `repeat`.
 pub fn bench_evolve(spec: &crate::evolve::EvolveSpec, repeat: u32) -> EvolveBenchReport {
     use master_node::evolve::Evolution;
-    let world = spec.evaluation.physics.world();
+    let world = spec.world_config();
     let assembly = move |r: &Robot| crate::evolve::can_assemble(r, &world);
     let genomes: Vec<_> = Evolution::new(spec.evolution, &assembly)
         .map(|e| e.population().iter().map(|i| i.genome.clone()).collect())

@@ -203,3 +203,48 @@ fn the_example_spec_is_valid() {
     let spec = EvolveSpec::load(&path).expect("the example spec is valid");
     assert_eq!(spec.evaluation.physics, Physics::Paper);
 }
+
+/// The spec's `[world]` reaches every evaluation: on frictionless ground no horizontal force
+/// acts on a robot, so no genome travels (its root only sways about the resting centre of mass),
+/// while on the default floor the best genome does. The section also survives the postcard
+/// checkpoint of a resumed run.
+#[test]
+fn a_world_section_reaches_every_evaluation_and_survives_a_resume() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let on = |world: &str, name: &str| {
+        let text = format!(
+            "[evolution]\npopulation = 6\ngenerations = 2\nseed = 3\ninitial_nodes = 3\n\
+             [evolution.limits]\nmax_modules = 5\nmax_dof = 4\n[evolution.selection]\n\
+             elite = 1\n[evaluation]\ntime = 3.0\nphysics = \"fast\"\n{world}"
+        );
+        let spec = EvolveSpec::from_toml(&text, Path::new("world.toml")).expect("valid spec");
+        let out = dir.path().join(name);
+        let first = EvolveOptions {
+            resume: false,
+            stop_after: Some(1),
+            ..EvolveOptions::default()
+        };
+        run_evolution(&spec, Path::new("world.toml"), &out, &first, &hidden()).expect("runs");
+        let resume = EvolveOptions {
+            resume: true,
+            stop_after: None,
+            ..EvolveOptions::default()
+        };
+        run_evolution(&spec, Path::new("world.toml"), &out, &resume, &hidden())
+            .expect("resumes")
+            .best
+    };
+    let ice = on("[world]\nfriction = 0.0\n", "ice");
+    let floor = on("", "floor");
+    assert!(ice.abs() < 0.01, "a genome travelled {ice} m/s on ice");
+    assert!(
+        floor > ice + 0.01,
+        "best {floor} m/s on the floor, {ice} on ice"
+    );
+    let bad = "[evolution]\npopulation = 6\ngenerations = 2\nseed = 3\n[evaluation]\ntime = 3.0\n\
+               [world]\nfriction = 0.5\n[[world.change]]\ntime = 1.0\nfriction = 0.1\n";
+    let err = EvolveSpec::from_toml(bad, Path::new("bad.toml"))
+        .expect_err("a change is refused")
+        .to_string();
+    assert!(err.contains("world.change"), "{err}");
+}

@@ -54,7 +54,7 @@ pub fn fitness(genome: &Genome, spec: &EvolveSpec) -> f64 {
             robot,
             spec.evaluation.time,
             spec.evaluation_seed(),
-            &spec.evaluation.physics.world(),
+            &spec.world_config(),
         ),
         Err(_) => PENALTY,
     }

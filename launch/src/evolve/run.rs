@@ -105,7 +105,7 @@ pub fn run_evolution(
     options: &EvolveOptions,
     progress: &ProgressBar,
 ) -> Result<EvolveOutcome, EvolveError> {
-    let world = spec.evaluation.physics.world();
+    let world = spec.world_config();
     let assembly = move |r: &Robot| can_assemble(r, &world);
     let checkpoint_path = dir.join(CHECKPOINT);
     let mut evolution = if options.resume {

@@ -92,6 +92,11 @@ pub struct EvolveSpec {
     /// The Slurm executor's options (docs/cluster.md).
     #[serde(default)]
     pub slurm: Option<SlurmOptions>,
+    /// The physical world every genome is evaluated in, as a scenario's `[world]` section
+    /// (absent: the defaults); `evaluation.physics = "fast"` still sets the solver. No changes
+    /// during an evaluation.
+    #[serde(default)]
+    pub world: Option<protocol::scenario::WorldSection>,
 }
 
 /// A spec could not be loaded: names the file and the field.
@@ -140,6 +145,18 @@ impl EvolveSpec {
                 },
             })?;
         }
+        if let Some(world) = &self.world {
+            if !world.changes.is_empty() {
+                return Err(ConfigError {
+                    field: "world.change",
+                    problem: "a genome is evaluated in a fixed world: no changes during it".into(),
+                });
+            }
+            world.validate(f64::INFINITY).map_err(|e| ConfigError {
+                field: "world",
+                problem: e.to_string(),
+            })?;
+        }
         let t = self.evaluation.time;
         if !(t.is_finite() && t > 0.2 && t <= MAX_EVALUATION_TIME) {
             return Err(ConfigError {
@@ -148,6 +165,17 @@ impl EvolveSpec {
             });
         }
         Ok(())
+    }
+
+    /// The world the genomes are evaluated in: the `[world]` section, with the solver of
+    /// `evaluation.physics`.
+    pub fn world_config(&self) -> WorldConfig {
+        let solver = self.evaluation.physics.world();
+        WorldConfig {
+            substeps: solver.substeps,
+            solver_sweeps: solver.solver_sweeps,
+            ..WorldConfig::from_section(&self.world.clone().unwrap_or_default())
+        }
     }
 
     /// The seed of the oscillators' initial states.

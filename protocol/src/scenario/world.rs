@@ -18,6 +18,9 @@
 //! friction = 0.5
 //! ```
 //!
+//! (No field is skipped when serialised: the section also travels in postcard checkpoints, which
+//! are not self-describing; TOML leaves `None` out by itself.)
+//!
 //! Every field is optional; an absent field keeps the hardware-faithful default (the values of
 //! `physics_server::WorldConfig::default`, documented there). [`WorldSection::validate`] checks
 //! each against the range [`WORLD_RANGES`] states, with the reason for the range.
@@ -43,16 +46,16 @@ pub enum SolverProfile {
 #[serde(deny_unknown_fields)]
 pub struct ServoSection {
     /// Stall torque, N m (the drive's torque limit).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub stall_torque: Option<f64>,
     /// No-load speed at full drive, rad/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub no_load_speed: Option<f64>,
     /// Proportional gain, N m/rad.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub stiffness: Option<f64>,
     /// Derivative gain, N m s/rad.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub damping: Option<f64>,
 }
 
@@ -63,10 +66,10 @@ pub struct WorldChangeSpec {
     /// When, s of simulated time (applied at the tick nearest to it).
     pub time: f64,
     /// New friction coefficient.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub friction: Option<f64>,
     /// New gravitational acceleration, m/s^2.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub gravity: Option<f64>,
 }
 
@@ -86,25 +89,25 @@ pub struct WorldChange {
 #[serde(deny_unknown_fields)]
 pub struct WorldSection {
     /// Coulomb friction coefficient between the modules and the ground, and between modules.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub friction: Option<f64>,
     /// Gravitational acceleration, m/s^2 (pointing down).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub gravity: Option<f64>,
     /// The body part's share of a module's mass; the lever carries the rest.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub body_mass_fraction: Option<f64>,
     /// Natural frequency of the ground contact constraints, Hz: lower is softer.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub contact_hz: Option<f64>,
     /// The solver profile.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub solver: Option<SolverProfile>,
     /// The servo.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub servo: Option<ServoSection>,
     /// Changes during the run, in any order.
-    #[serde(default, rename = "change", skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, rename = "change")]
     pub changes: Vec<WorldChangeSpec>,
 }
 
