@@ -140,7 +140,16 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let mut counters = Counters::default();
 
     // Stopped while waiting for the participants: end the run cleanly with no tick.
-    let ticks = match wait_for_hellos(options, &roll, &answers, &listener, stop, &mut counters) {
+    // The process of every participant, as its hello names it (0: none yet).
+    let mut incarnations = vec![0u64; roll.modules + 1];
+    let hellos_at_start = wait_for_hellos(
+        options,
+        &roll,
+        (&answers, &listener),
+        stop,
+        (&mut counters, &mut incarnations),
+    );
+    let ticks = match hellos_at_start {
         Ok(()) => {
             tracing::info!(modules = roll.modules, "every participant is here; tick 0");
             scenario.ticks()
@@ -231,7 +240,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
                 &roll,
                 (&answers, &listener),
                 &expected,
-                &mut greeted,
+                (&mut greeted, &mut incarnations),
                 &mut counters,
             );
             // A new master that said hello is waited for from this tick on: it rejoins now.
@@ -256,7 +265,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             (&answers, &listener),
             &mut core,
             (&mut answered, &waited, &mut hellos),
-            &mut counters,
+            (&mut counters, &mut incarnations),
         );
         if realtime && k % 10 == 0 {
             let awaited = awaited(&roll, &answered, &waited);
@@ -436,10 +445,9 @@ fn drain(
 fn wait_for_hellos(
     options: &ServerOptions,
     roll: &Roll,
-    answers: &AnswerSubscriber,
-    listener: &AnswerListener,
+    (answers, listener): (&AnswerSubscriber, &AnswerListener),
     stop: &AtomicBool,
-    counters: &mut Counters,
+    (counters, incarnations): (&mut Counters, &mut [u64]),
 ) -> Result<(), ServerError> {
     let mut here = vec![false; roll.modules + 1];
     let until = Instant::now() + options.startup_timeout;
@@ -449,6 +457,7 @@ fn wait_for_hellos(
                 && let Some(i) = roll.slot(a.header.sender)
             {
                 here[i] = true;
+                incarnations[i] = a.incarnation;
             }
         });
         if here.iter().all(|h| *h) {
@@ -505,7 +514,7 @@ fn collect(
     (answers, listener): (&AnswerSubscriber, &AnswerListener),
     core: &mut ServerCore,
     (answered, waited, hellos): (&mut [bool], &[bool], &mut [bool]),
-    counters: &mut Counters,
+    (counters, incarnations): (&mut Counters, &mut [u64]),
 ) -> Vec<(u32, Detection)> {
     let Tick {
         k,
@@ -524,8 +533,13 @@ fn collect(
             let Some(slot) = roll.slot(a.header.sender) else {
                 return;
             };
+            // A hello of a new process (a process keeps saying hello until it sees its first
+            // tick, so the one the server knows may repeat it during that tick: that is none).
             if a.kind == answer_kind::HELLO {
-                hellos[slot] = true;
+                if incarnations[slot] != a.incarnation {
+                    incarnations[slot] = a.incarnation;
+                    hellos[slot] = true;
+                }
                 return;
             }
             if a.header.tick != k {

@@ -39,6 +39,7 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
                 let answer = Answer {
                     header,
                     kind: answer_kind::SETPOINT,
+                    incarnation: u64::from(std::process::id()),
                     setpoint: wild,
                 };
                 if answers.send_copy(answer).is_ok() {
@@ -71,5 +72,72 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
     let a = std::fs::read_to_string(run_dir.join("telemetry.csv")).expect("run telemetry");
     let b = std::fs::read_to_string(sim_dir.join("telemetry.csv")).expect("sim telemetry");
     assert!(a == b, "a forged message was used");
+    assert!(leftovers(&run_domain(&run_dir)).is_empty());
+}
+
+/// A process says hello until it sees its first tick, so the server can get a hello of a
+/// participant's own process during a tick (under load, during tick 0). That is no new process:
+/// the participant lives on, and the run equals the in-process run. (Before hellos named their
+/// process, such a hello counted as a replacement: a death at tick 0 and a rejoin at tick 1.)
+#[test]
+fn a_repeated_hello_of_a_participants_own_process_is_not_a_new_process() {
+    let mut sandbox = Sandbox::new();
+    let scenario = sandbox.scenario("hello", "quadruped", "duration = 4.0\nseed = 2\n");
+    let s = scenario.to_str().expect("utf-8").to_string();
+    let run_dir = sandbox.path("run");
+    let yamor = sandbox.spawn(&["run", &s, "--out", run_dir.to_str().expect("utf-8")]);
+    let live = sandbox.wait_for_live_run(13, Duration::from_secs(60));
+    let module = live
+        .processes
+        .iter()
+        .find(|p| p.name == "module-2")
+        .expect("module-2 is registered");
+    let domain = BusDomain {
+        prefix: live.bus_prefix.clone(),
+        root: live.bus_root.clone(),
+    };
+    let bus = Bus::open("echo", &domain, 11).expect("joins the bus");
+    let (_ticks, _listener, answers, notifier) = bus.participant_ports().expect("ports");
+    let idle = SetpointMessage {
+        target: 0.0,
+        rate: 0.0,
+        x: 0.0,
+        v: 0.0,
+        parent_age: u32::MAX,
+        master_seq: 0,
+    };
+    let until = Instant::now() + Duration::from_secs(2);
+    let mut sent = 0;
+    while Instant::now() < until {
+        let hello = Answer {
+            header: Header::new(2, live.run_id, 0),
+            kind: answer_kind::HELLO,
+            incarnation: u64::from(module.pid),
+            setpoint: idle,
+        };
+        if answers.send_copy(hello).is_ok() {
+            sent += 1;
+        }
+        let _ = notifier.notify();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    drop((answers, notifier, bus));
+    let done = sandbox.wait(yamor, Duration::from_secs(240));
+    assert!(done.status.success(), "{}", text(&done));
+    assert!(sent > 100, "only {sent} hellos sent");
+    let faults = std::fs::read_to_string(run_dir.join("faults.csv")).unwrap_or_default();
+    assert!(
+        faults.lines().count() <= 1,
+        "a repeated hello made a fault:\n{faults}"
+    );
+    let sim_dir = sandbox.path("sim");
+    let sim = sandbox.yamor(
+        &["sim", &s, "--out", sim_dir.to_str().expect("utf-8")],
+        Duration::from_secs(240),
+    );
+    assert!(sim.status.success(), "{}", text(&sim));
+    let a = std::fs::read_to_string(run_dir.join("telemetry.csv")).expect("run telemetry");
+    let b = std::fs::read_to_string(sim_dir.join("telemetry.csv")).expect("sim telemetry");
+    assert!(a == b, "the run differs from the in-process run");
     assert!(leftovers(&run_domain(&run_dir)).is_empty());
 }

@@ -31,22 +31,28 @@ pub(super) struct HelloWait<'a> {
 }
 
 impl HelloWait<'_> {
-    /// Waits until every slot in `expected` has `greeted`, noting every hello drained; gives up
-    /// (with a warning) at `until` or on a stop request. Answers that are not hellos are late:
-    /// no tick is open.
+    /// Waits until every slot in `expected` has `greeted`, noting every hello of a new process
+    /// drained (and its incarnation in `incarnations`; a repeated hello of a known process is
+    /// none); gives up (with a warning) at `until` or on a stop request. Answers that are not
+    /// hellos are late: no tick is open.
     pub fn wait(
         &self,
         roll: &Roll,
         (answers, listener): (&AnswerSubscriber, &AnswerListener),
         expected: &[usize],
-        greeted: &mut [bool],
+        (greeted, incarnations): (&mut [bool], &mut [u64]),
         counters: &mut Counters,
     ) {
         let mut late = 0;
         loop {
             drain(answers, self.run_id, counters, |a| {
                 match (a.kind, roll.slot(a.header.sender)) {
-                    (answer_kind::HELLO, Some(slot)) => greeted[slot] = true,
+                    (answer_kind::HELLO, Some(slot)) => {
+                        if incarnations[slot] != a.incarnation {
+                            incarnations[slot] = a.incarnation;
+                            greeted[slot] = true;
+                        }
+                    }
                     _ => late += 1,
                 }
             });

@@ -113,6 +113,7 @@ impl Participant {
         let answer = Answer {
             header: Header::new(self.sender, self.run_id, tick),
             kind,
+            incarnation: u64::from(std::process::id()),
             setpoint,
         };
         self.answers

@@ -136,6 +136,10 @@ pub struct Answer {
     pub header: Header,
     /// One of [`answer_kind`].
     pub kind: u32,
+    /// The sending process's id: which process of the participant this is. A hello from the
+    /// process the server already knows (sent again before it saw its first tick) is not a new
+    /// process; a hello from another one is.
+    pub incarnation: u64,
     /// The setpoint (for [`answer_kind::SETPOINT`]).
     pub setpoint: SetpointMessage,
 }
