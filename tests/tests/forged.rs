@@ -5,6 +5,33 @@ use protocol::message::SetpointMessage;
 use std::time::{Duration, Instant};
 use yamor_tests::{Sandbox, leftovers, run_domain, text};
 
+/// Joins a live run's bus as `name`, a process of the test.
+fn join(live: &launch::supervisor::LiveRun, name: &str) -> Bus {
+    let domain = BusDomain {
+        prefix: live.bus_prefix.clone(),
+        root: live.bus_root.clone(),
+    };
+    Bus::open(name, &domain, 11).expect("joins the run's bus")
+}
+
+/// Runs `scenario` in process and asserts its telemetry equals the run's in `run_dir`, and that
+/// the run left no bus resources.
+fn assert_equals_the_sim(sandbox: &mut Sandbox, scenario: &str, run_dir: &std::path::Path) {
+    let sim_dir = sandbox.path("sim");
+    let sim = sandbox.yamor(
+        &["sim", scenario, "--out", sim_dir.to_str().expect("utf-8")],
+        Duration::from_secs(240),
+    );
+    assert!(sim.status.success(), "{}", text(&sim));
+    let a = std::fs::read_to_string(run_dir.join("telemetry.csv")).expect("run telemetry");
+    let b = std::fs::read_to_string(sim_dir.join("telemetry.csv")).expect("sim telemetry");
+    assert!(
+        a == b,
+        "the run differs from the undisturbed in-process run"
+    );
+    assert!(leftovers(&run_domain(run_dir)).is_empty());
+}
+
 #[test]
 fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_never_used() {
     let mut sandbox = Sandbox::new();
@@ -13,12 +40,8 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
     let run_dir = sandbox.path("run");
     let yamor = sandbox.spawn(&["run", &s, "--out", run_dir.to_str().expect("utf-8")]);
     let live = sandbox.wait_for_live_run(13, Duration::from_secs(60));
-    let domain = BusDomain {
-        prefix: live.bus_prefix.clone(),
-        root: live.bus_root.clone(),
-    };
     // An intruder on the run's bus sends setpoints that would wreck the gait if they were used.
-    let bus = Bus::open("intruder", &domain, 11).expect("intruder joins the bus");
+    let bus = join(&live, "intruder");
     let (_ticks, _listener, answers, notifier) = bus.participant_ports().expect("ports");
     let wild = SetpointMessage {
         target: 1.5,
@@ -63,16 +86,7 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
     assert!(rejected > 0, "nothing rejected of {sent} forged answers");
     assert!(rejected <= sent, "rejected {rejected} of {sent}");
     // Never used: the telemetry equals the undisturbed in-process run.
-    let sim_dir = sandbox.path("sim");
-    let sim = sandbox.yamor(
-        &["sim", &s, "--out", sim_dir.to_str().expect("utf-8")],
-        Duration::from_secs(240),
-    );
-    assert!(sim.status.success(), "{}", text(&sim));
-    let a = std::fs::read_to_string(run_dir.join("telemetry.csv")).expect("run telemetry");
-    let b = std::fs::read_to_string(sim_dir.join("telemetry.csv")).expect("sim telemetry");
-    assert!(a == b, "a forged message was used");
-    assert!(leftovers(&run_domain(&run_dir)).is_empty());
+    assert_equals_the_sim(&mut sandbox, &s, &run_dir);
 }
 
 /// A process says hello until it sees its first tick, so the server can get a hello of a
@@ -92,11 +106,7 @@ fn a_repeated_hello_of_a_participants_own_process_is_not_a_new_process() {
         .iter()
         .find(|p| p.name == "module-2")
         .expect("module-2 is registered");
-    let domain = BusDomain {
-        prefix: live.bus_prefix.clone(),
-        root: live.bus_root.clone(),
-    };
-    let bus = Bus::open("echo", &domain, 11).expect("joins the bus");
+    let bus = join(&live, "echo");
     let (_ticks, _listener, answers, notifier) = bus.participant_ports().expect("ports");
     let idle = SetpointMessage {
         target: 0.0,
@@ -130,14 +140,5 @@ fn a_repeated_hello_of_a_participants_own_process_is_not_a_new_process() {
         faults.lines().count() <= 1,
         "a repeated hello made a fault:\n{faults}"
     );
-    let sim_dir = sandbox.path("sim");
-    let sim = sandbox.yamor(
-        &["sim", &s, "--out", sim_dir.to_str().expect("utf-8")],
-        Duration::from_secs(240),
-    );
-    assert!(sim.status.success(), "{}", text(&sim));
-    let a = std::fs::read_to_string(run_dir.join("telemetry.csv")).expect("run telemetry");
-    let b = std::fs::read_to_string(sim_dir.join("telemetry.csv")).expect("sim telemetry");
-    assert!(a == b, "the run differs from the in-process run");
-    assert!(leftovers(&run_domain(&run_dir)).is_empty());
+    assert_equals_the_sim(&mut sandbox, &s, &run_dir);
 }
