@@ -9,9 +9,12 @@
 //!   module process drive exactly the same code.
 //! - [`ModuleInbox`]: what reaches a module through its emulated Bluetooth links, released at
 //!   its delivery tick; both runners feed the firmware through it.
+//! - [`BusHistory`]: what the bus keeps for a restarted module, handed to its fresh inbox the
+//!   same way by both runners.
 
 mod coupling;
 mod firmware;
+mod history;
 mod inbox;
 mod initial;
 mod integrator;
@@ -22,6 +25,7 @@ mod parent;
 
 pub use coupling::Coupling;
 pub use firmware::{Firmware, FirmwareConfig, Inbound, Outbound, ParameterRejected};
+pub use history::BusHistory;
 pub use inbox::{LinkCounts, LinkedQueue, MasterMessage, ModuleInbox};
 pub use initial::random_initial_state;
 pub use integrator::{Rkf45, StepStats};

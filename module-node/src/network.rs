@@ -9,6 +9,7 @@
 //! history: the latest state of each ancestor, the master's latest vector and topology.
 
 use crate::firmware::{Firmware, Outbound};
+use crate::history::BusHistory;
 use crate::inbox::{MasterMessage, ModuleInbox, ancestors};
 use protocol::fault::FailedSet;
 use protocol::link::LinkPlan;
@@ -176,22 +177,19 @@ impl CpgNetwork {
         };
         self.firmwares[module] = fw.starting_at(self.next_tick);
         self.dead[module] = false;
-        let mut inbox = ModuleInbox::new(&self.robot, module, &self.links);
-        if let Some((sent, failed)) = self.latest_topology {
-            inbox.topology(sent, failed);
+        let mut history = BusHistory::default();
+        if let Some((sent, topology)) = self.latest_topology {
+            history.keep_topology(sent, topology);
         }
         for a in ancestors(&self.robot, module) {
-            if failed.contains(a) {
-                continue;
-            }
             if let Some((sent, state)) = self.latest_state[a] {
-                inbox.state(a, sent, state);
+                history.keep_state(a, sent, state);
             }
         }
         if let Some((sent, seq, vector)) = &self.latest_vector {
-            inbox.master(*sent, CpgNetwork::message_for(module, *seq, vector));
+            history.keep_vector(*sent, CpgNetwork::message_for(module, *seq, vector));
         }
-        self.inboxes[module] = inbox;
+        self.inboxes[module] = history.fresh_inbox(&self.robot, module, &self.links, failed);
     }
 
     /// Runs tick `next_tick` on every live module with what is due, and returns every module's

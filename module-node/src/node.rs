@@ -9,6 +9,7 @@
 //! one without a new connection) and to the master's topology.
 
 use crate::firmware::Firmware;
+use crate::history::BusHistory;
 use crate::inbox::{MasterMessage, ModuleInbox, ancestors};
 use protocol::bus::{
     Bus, BusDomain, BusError, Header, Participant, Rejected, SENDER_MASTER, StateEnvelope,
@@ -82,51 +83,12 @@ impl Received {
     }
 }
 
-/// What a restarted process holds back until its start tick: the newest message of each source
-/// sent before it, as the bus's history would give a process started then.
-#[derive(Default)]
-struct History {
-    states: Vec<(usize, Tick, StateMessage)>,
-    vector: Option<(Tick, MasterMessage)>,
-    topology: Option<(Tick, FailedSet)>,
-}
-
-impl History {
-    fn keep(&mut self, r: Received) {
-        match r {
-            Received::State(from, sent, state) => {
-                match self.states.iter_mut().find(|(a, _, _)| *a == from) {
-                    Some(slot) if slot.1 <= sent => *slot = (from, sent, state),
-                    Some(_) => {}
-                    None => self.states.push((from, sent, state)),
-                }
-            }
-            Received::Topology(sent, failed) => {
-                if self.topology.is_none_or(|(t, _)| t <= sent) {
-                    self.topology = Some((sent, failed));
-                }
-            }
-            Received::Vector(sent, message) => {
-                if self.vector.as_ref().is_none_or(|(t, _)| *t <= sent) {
-                    self.vector = Some((sent, message));
-                }
-            }
-        }
-    }
-
-    /// Hands what was kept to a fresh inbox, in the in-process runner's order.
-    fn into_inbox(self, inbox: &mut ModuleInbox, ancestors: &[usize]) {
-        if let Some((sent, failed)) = self.topology {
-            inbox.topology(sent, failed);
-        }
-        for &a in ancestors {
-            if let Some(&(_, sent, state)) = self.states.iter().find(|(s, _, _)| *s == a) {
-                inbox.state(a, sent, state);
-            }
-        }
-        if let Some((sent, message)) = self.vector {
-            inbox.master(sent, message);
-        }
+/// Keeps a message held back for a restarted process's start in its [`BusHistory`].
+fn keep(history: &mut BusHistory, r: Received) {
+    match r {
+        Received::State(from, sent, state) => history.keep_state(from, sent, state),
+        Received::Topology(sent, failed) => history.keep_topology(sent, failed),
+        Received::Vector(sent, message) => history.keep_vector(sent, message),
     }
 }
 
@@ -160,7 +122,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     // The same delivery rule as the in-process runner: each message through its emulated link,
     // released at its delivery tick (never before the tick after the one it was sent in).
     let mut inbox = ModuleInbox::new(&robot, me, &scenario.links);
-    let mut history: Option<History> = None;
+    let mut history: Option<BusHistory> = None;
     let mut reject = |why: Rejected| {
         report.rejected += 1;
         tracing::warn!(%why, "message rejected");
@@ -176,7 +138,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
             _ => k,
         });
         if start > 0 && history.is_none() && k <= start {
-            history = Some(History::default());
+            history = Some(BusHistory::default());
         }
         if start == 0 && death == Some(k) {
             tracing::error!(tick = k, "the scenario kills this module now");
@@ -229,7 +191,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         let held = |r: &Received| start > 0 && r.sent() < start;
         if let Some(h) = history.as_mut() {
             for r in received.iter().filter(|r| held(r)) {
-                h.keep(r.clone());
+                keep(h, r.clone());
             }
         }
         if k < start {
@@ -238,19 +200,12 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         }
         if k == start && start > 0 {
             // A fresh inbox gets the held-back history first, as in the in-process runner.
-            inbox = ModuleInbox::new(&robot, me, &scenario.links);
-            // Only the live ancestors' states: a dead one's vanished from the bus with its
-            // resources (when it died, the server removed them), whenever this process
-            // subscribed.
             let failed = FailedSet(tick.failed);
-            let live: Vec<usize> = my_ancestors
-                .iter()
-                .copied()
-                .filter(|&a| !failed.contains(a))
-                .collect();
-            if let Some(h) = history.take() {
-                h.into_inbox(&mut inbox, &live);
-            }
+            inbox =
+                history
+                    .take()
+                    .unwrap_or_default()
+                    .fresh_inbox(&robot, me, &scenario.links, failed);
             firmware = firmware.starting_at(k);
             tracing::warn!(tick = k, "restarted: joining the run");
         }
