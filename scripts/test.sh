@@ -29,7 +29,8 @@ need_chromium() {
 # stopped when this script ends.
 need_slurm() {
     scripts/slurm-local.sh start
-    trap 'scripts/slurm-local.sh stop' EXIT
+    # Quietly, so that cargo test's summary stays the last lines of the output.
+    trap 'scripts/slurm-local.sh stop >/dev/null 2>&1 || true' EXIT
 }
 
 # One build of everything the tests need (dependencies at opt-level 3, see Cargo.toml); the
