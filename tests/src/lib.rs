@@ -153,6 +153,22 @@ impl Sandbox {
         child.wait_with_output().expect("output")
     }
 
+    /// Starts `yamor run` of a 10-minute snake run (8 processes) into `name` and waits until it
+    /// is live and has run `ticks` ticks; returns its index and run directory.
+    pub fn start_long_snake_run(&mut self, name: &str, ticks: usize) -> (usize, PathBuf) {
+        let scenario = self.scenario(name, "snake", "duration = 600.0\n");
+        let out = self.path(name);
+        let run = self.spawn(&[
+            "run",
+            scenario.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]);
+        self.wait_for_live_run(8, Duration::from_secs(60));
+        wait_for_ticks(&out, ticks, Duration::from_secs(60));
+        (run, out)
+    }
+
     /// Waits until the registry shows a live run with `processes` live processes.
     pub fn wait_for_live_run(&self, processes: usize, timeout: Duration) -> LiveRun {
         let until = Instant::now() + timeout;

@@ -2,7 +2,7 @@
 //! tick, the run goes on and matches the in-process run bit for bit; chaos down to the root.
 
 use std::time::Duration;
-use yamor_tests::{Sandbox, leftovers, run_domain, text, wait_for_ticks};
+use yamor_tests::{Sandbox, leftovers, run_domain, text};
 
 const LONG: Duration = Duration::from_secs(300);
 
@@ -94,16 +94,7 @@ fn killing_every_module_but_the_root_ends_the_run_cleanly_with_a_record_that_say
 #[test]
 fn yamor_kill_and_restart_take_a_module_out_of_a_live_run_and_back() {
     let mut sandbox = Sandbox::new();
-    let scenario = sandbox.scenario("manual", "snake", "duration = 600.0\n");
-    let out = sandbox.path("run");
-    let run = sandbox.spawn(&[
-        "run",
-        scenario.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
-    sandbox.wait_for_live_run(8, Duration::from_secs(60));
-    wait_for_ticks(&out, 100, Duration::from_secs(60));
+    let (run, out) = sandbox.start_long_snake_run("run", 100);
     let o = out.to_str().expect("utf-8");
     let killed = sandbox.yamor(&["kill", o, "s2"], Duration::from_secs(30));
     assert!(killed.status.success(), "{}", text(&killed));

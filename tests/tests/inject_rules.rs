@@ -2,21 +2,12 @@
 //! running process cannot be restarted (both say so and exit non-zero).
 
 use std::time::Duration;
-use yamor_tests::{Sandbox, leftovers, run_domain, text, wait_for_ticks};
+use yamor_tests::{Sandbox, leftovers, run_domain, text};
 
 #[test]
 fn killing_the_root_or_restarting_a_running_module_is_refused_and_exits_non_zero() {
     let mut sandbox = Sandbox::new();
-    let scenario = sandbox.scenario("rules", "snake", "duration = 600.0\n");
-    let out = sandbox.path("run");
-    let run = sandbox.spawn(&[
-        "run",
-        scenario.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
-    sandbox.wait_for_live_run(8, Duration::from_secs(60));
-    wait_for_ticks(&out, 20, Duration::from_secs(60));
+    let (run, out) = sandbox.start_long_snake_run("run", 20);
     let o = out.to_str().expect("utf-8");
     let short = Duration::from_secs(30);
     for root in ["head", "module-0"] {

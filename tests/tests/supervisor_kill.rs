@@ -4,23 +4,9 @@
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 use std::time::{Duration, Instant};
-use yamor_tests::{Sandbox, leftovers, run_domain, text, wait_for_ticks};
+use yamor_tests::{Sandbox, leftovers, run_domain, text};
 
 const LONG: Duration = Duration::from_secs(120);
-
-fn start_long_run(sandbox: &mut Sandbox, name: &str) -> (usize, std::path::PathBuf) {
-    let scenario = sandbox.scenario(name, "snake", "duration = 600.0\n");
-    let out = sandbox.path(name);
-    let run = sandbox.spawn(&[
-        "run",
-        scenario.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
-    sandbox.wait_for_live_run(8, Duration::from_secs(60));
-    wait_for_ticks(&out, 50, Duration::from_secs(60));
-    (run, out)
-}
 
 fn registry_entries(registry: &Path) -> Vec<String> {
     std::fs::read_dir(registry)
@@ -35,7 +21,7 @@ fn registry_entries(registry: &Path) -> Vec<String> {
 #[test]
 fn a_supervisor_sigkill_followed_at_once_by_ps_leaves_no_shm_entry_bus_folder_or_registry_entry() {
     let mut sandbox = Sandbox::new();
-    let (run, out) = start_long_run(&mut sandbox, "killed");
+    let (run, out) = sandbox.start_long_snake_run("killed", 50);
     let live = yamor_tests::Sandbox::wait_for_live_run(&sandbox, 8, LONG);
     let domain = run_domain(&out);
     assert!(!leftovers(&domain).is_empty(), "the run has bus files");
@@ -70,7 +56,7 @@ fn a_supervisor_sigkill_followed_at_once_by_ps_leaves_no_shm_entry_bus_folder_or
 #[test]
 fn the_runs_shared_memory_and_bus_folder_are_readable_and_writable_by_its_user_only() {
     let mut sandbox = Sandbox::new();
-    let (run, out) = start_long_run(&mut sandbox, "private");
+    let (run, out) = sandbox.start_long_snake_run("private", 50);
     let domain = run_domain(&out);
     let files = leftovers(&domain);
     assert!(files.len() > 1, "{files:?}");
