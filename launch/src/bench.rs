@@ -273,7 +273,7 @@ impl std::fmt::Display for EvolveBenchReport {
 /// Evaluates the first generation of `spec`'s GA on one thread and on every core, best of
 /// `repeat`.
 pub fn bench_evolve(spec: &crate::evolve::EvolveSpec, repeat: u32) -> EvolveBenchReport {
-    use master_node::evolve::Evolution;
+    use coevolution::Evolution;
     let world = spec.world_config();
     let assembly = move |r: &Robot| crate::evolve::can_assemble(r, &world);
     let genomes: Vec<_> = Evolution::new(spec.evolution, &assembly)

@@ -3,6 +3,7 @@
 //! modules were failed at the end. Made from `telemetry.csv` and `faults.csv`, for either runner.
 
 use master_node::setup::OptimizationSummary;
+use protocol::run_files::RunFile;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -82,7 +83,7 @@ fn speed(track: &[(f64, f64, f64)], a: f64, b: f64) -> f64 {
 
 /// Writes `faults.toml` into `dir` if its `faults.csv` records a failure; returns the report.
 pub fn write(dir: &Path, modules: usize) -> Result<Option<FaultReport>, FaultReportError> {
-    let events_path = dir.join("faults.csv");
+    let events_path = RunFile::Faults.path(dir);
     let Ok(events) = std::fs::read_to_string(&events_path) else {
         return Ok(None);
     };
@@ -109,7 +110,7 @@ pub fn write(dir: &Path, modules: usize) -> Result<Option<FaultReport>, FaultRep
     let Some((t, module)) = first else {
         return Ok(None);
     };
-    let track = track(&dir.join("telemetry.csv"))?;
+    let track = track(&RunFile::Telemetry.path(dir))?;
     let Some(&(end, _, _)) = track.last() else {
         return Ok(None);
     };
@@ -120,7 +121,7 @@ pub fn write(dir: &Path, modules: usize) -> Result<Option<FaultReport>, FaultRep
         speed_before: speed(&track, (t - WINDOW).max(0.0), t),
         speed_right_after: speed(&track, t, (t + WINDOW).min(end)),
         speed_at_end: (end - t >= 2.0 * WINDOW).then(|| speed(&track, end - WINDOW, end)),
-        speed_after_adaptation: std::fs::read_to_string(dir.join("optimization.toml"))
+        speed_after_adaptation: std::fs::read_to_string(RunFile::Optimization.path(dir))
             .ok()
             .and_then(|text| toml::from_str::<OptimizationSummary>(&text).ok())
             .map(|o| o.speed_after_powell),
@@ -132,7 +133,7 @@ pub fn write(dir: &Path, modules: usize) -> Result<Option<FaultReport>, FaultRep
         failed_at_end: failed,
         live_at_end: live,
     };
-    let path = dir.join("faults.toml");
+    let path = RunFile::FaultReport.path(dir);
     let text = toml::to_string_pretty(&report).map_err(|e| error(&path, e))?;
     protocol::atomic::write_whole(&path, text.as_bytes()).map_err(|e| error(&path, e))?;
     Ok(Some(report))

@@ -6,7 +6,8 @@
 
 use crate::supervisor::{LiveRun, list_runs, registry, request_restart, restart_request};
 use protocol::Robot;
-use protocol::robot::is_reserved_name;
+use protocol::names::ProcessName;
+use protocol::run_files::RunFile;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -63,17 +64,18 @@ pub fn find_run(arg: &str) -> Result<LiveRun, InjectError> {
 /// the module with that id (robot files may not use `master` or `module-<n>` as ids, so the
 /// forms never clash).
 pub fn process_name(run: &LiveRun, module: &str) -> Result<String, InjectError> {
-    if module == "master" {
+    if ProcessName::parse(module) == Some(ProcessName::Master) {
         return Ok(module.to_string());
     }
-    let path = run.run_dir.join("robot.toml");
+    let path = RunFile::Robot.path(&run.run_dir);
     let robot = Robot::load(&path).map_err(|e| InjectError::Robot {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    let index = match module.strip_prefix("module-") {
-        Some(n) if is_reserved_name(module) => n.parse().ok().filter(|&i| i < robot.len()),
-        _ => robot.index_of(module),
+    let index = match ProcessName::parse(module) {
+        Some(ProcessName::Module(i)) => Some(i).filter(|&i| i < robot.len()),
+        Some(_) => None,
+        None => robot.index_of(module),
     };
     let Some(index) = index else {
         return Err(InjectError::NoModule {
@@ -90,7 +92,7 @@ pub fn process_name(run: &LiveRun, module: &str) -> Result<String, InjectError> 
         // The same rule as a scenario's [faults] section (protocol::fault::FaultSchedule).
         return Err(InjectError::Root(robot.modules[index].id.clone()));
     }
-    Ok(format!("module-{index}"))
+    Ok(ProcessName::Module(index).to_string())
 }
 
 /// SIGKILLs `name` in `run`; returns its pid.

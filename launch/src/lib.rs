@@ -1,6 +1,6 @@
 //! The `yamor` command's library: everything the binary does, testable without it.
 //!
-//! - [`simulation`]: the in-process runner, the lockstep tick protocol of DESIGN.md driving the
+//! - [`simulation`]: the in-process runner, the lockstep tick protocol of docs/architecture.md driving the
 //!   module firmware ([`module_node::CpgNetwork`]), the master and the physics world in one process.
 //! - [`run_dir`]: the run directory every run writes, and its summary.
 //! - [`evolve`]: `yamor evolve`, the genetic algorithm with in-process evaluations;

@@ -17,6 +17,7 @@ use launch::run::run_processes;
 use launch::sim::{run_sim, run_with_master};
 use launch::supervisor::{PsTable, list_runs, registry};
 use physics_server::summary::Summary;
+use protocol::run_files::RunFile;
 use protocol::scenario::{OptimizerSpec, OptimizerStart, Scenario};
 use protocol::{Robot, Role};
 use std::path::{Path, PathBuf};
@@ -77,7 +78,7 @@ fn progress_bar(what: &str) -> Progress {
 
 /// The last lines of a run: a failure's effect, then what happened and what to do next.
 fn report(summary: &Summary, out: &Path, processes: Option<usize>) {
-    let modules = Robot::load(&out.join("robot.toml")).map_or(0, |r| r.len());
+    let modules = Robot::load(&RunFile::Robot.path(out)).map_or(0, |r| r.len());
     match launch::fault_report::write(out, modules) {
         Ok(Some(f)) => println!(
             "fault: {} failed at {} s; speed before {:.4} m/s, right after {:.4} m/s{}{}; {}",

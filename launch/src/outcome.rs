@@ -3,6 +3,7 @@
 
 use master_node::setup::OptimizationSummary;
 use physics_server::summary::Summary;
+use protocol::run_files::RunFile;
 use std::fmt::{self, Write};
 use std::path::{Path, PathBuf};
 
@@ -24,7 +25,7 @@ pub struct Outcome {
 impl Outcome {
     /// The outcome of the run in `out`, its optimisation read from `optimization.toml`.
     pub fn read(out: &Path, summary: Summary, processes: Option<usize>) -> Outcome {
-        let optimization = std::fs::read_to_string(out.join("optimization.toml"))
+        let optimization = std::fs::read_to_string(RunFile::Optimization.path(out))
             .ok()
             .and_then(|text| toml::from_str(&text).ok());
         Outcome {

@@ -162,7 +162,7 @@ impl Plot {
             let area = BitMapBackend::with_buffer(&mut pixels, SIZE).into_drawing_area();
             self.draw(&area).map_err(png_error)?;
         }
-        write_png(&png, &pixels).map_err(png_error)?;
+        write_png(&png, &pixels).map_err(|e| png_error(e.to_string()))?;
         let area = SVGBackend::new(&svg, SIZE).into_drawing_area();
         self.draw(&area).map_err(|message| PlotError {
             path: svg.clone(),
@@ -172,19 +172,28 @@ impl Plot {
 }
 
 /// Encodes RGB pixels of [`SIZE`] as a PNG file.
-fn write_png(path: &Path, rgb: &[u8]) -> Result<(), String> {
+fn write_png(path: &Path, rgb: &[u8]) -> Result<(), PngError> {
     write_rgb_png(path, rgb, SIZE)
 }
 
+/// Writing a PNG file failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PngError {
+    #[error("cannot create the file: {0}")]
+    Io(#[from] std::io::Error),
+    #[error("PNG encoding failed: {0}")]
+    Encode(#[from] png::EncodingError),
+}
+
 /// Encodes `w` x `h` RGB pixels as a PNG file.
-pub fn write_rgb_png(path: &Path, rgb: &[u8], (w, h): (u32, u32)) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+pub fn write_rgb_png(path: &Path, rgb: &[u8], (w, h): (u32, u32)) -> Result<(), PngError> {
+    let file = std::fs::File::create(path)?;
     let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-    writer.write_image_data(rgb).map_err(|e| e.to_string())?;
-    writer.finish().map_err(|e| e.to_string())
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    Ok(writer.finish()?)
 }
 
 #[cfg(test)]

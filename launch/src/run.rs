@@ -10,6 +10,8 @@ use indicatif::ProgressBar;
 use master_node::progress::OptimizationProgress;
 use physics_server::summary::Summary;
 use protocol::bus::BusDomain;
+use protocol::names::ProcessName;
+use protocol::run_files::RunFile;
 use protocol::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -17,7 +19,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// The three process binaries, which `cargo build` puts next to `yamor`.
-pub const BINARIES: [&str; 3] = ["physics-server", "master-node", "module-node"];
+pub const BINARIES: [&str; 3] = [
+    ProcessName::PhysicsServer.binary(),
+    ProcessName::Master.binary(),
+    ProcessName::Module(0).binary(),
+];
 
 /// `yamor run` failed.
 #[derive(Debug, thiserror::Error)]
@@ -46,7 +52,7 @@ pub enum RunError {
     )]
     BusRootTooLong { root: PathBuf, len: usize },
     #[error("the run ended without a summary: {0}")]
-    NoSummary(String),
+    NoSummary(protocol::run_files::RecordError),
     #[error(transparent)]
     WorldFigure(#[from] crate::world_figure::WorldFigureError),
 }
@@ -96,30 +102,27 @@ pub fn binary_dir() -> Result<PathBuf, RunError> {
 /// How often a master that crashed unplanned is started again over a run.
 pub const MASTER_RESTARTS: u32 = 3;
 
+/// The process `name` of a run, running its binary from `binaries`.
+fn process(name: ProcessName, binaries: &Path, role: Role) -> ProcessSpec {
+    ProcessSpec::new(name.to_string(), binaries.join(name.binary()), role)
+}
+
 /// The processes of a run of `scenario` in `run_dir`: the physics server (the clock), the
 /// master, and one module process per module.
 pub fn plan(scenario: &Scenario, run_id: u64, run_dir: &Path, binaries: &Path) -> RunPlan {
     let mut processes = vec![
-        ProcessSpec::new(
-            "physics-server",
-            binaries.join("physics-server"),
-            Role::Clock,
-        ),
+        process(ProcessName::PhysicsServer, binaries, Role::Clock),
         // A crashed master is started again: it resumes from its checkpoint. Each scheduled
         // death has its restart, on top of those for unplanned crashes.
-        ProcessSpec::new("master", binaries.join("master-node"), Role::Participant).restart(
+        process(ProcessName::Master, binaries, Role::Participant).restart(
             RestartPolicy::OnFailure {
                 max_restarts: MASTER_RESTARTS + scenario.faults.master.len() as u32,
             },
         ),
     ];
     for i in 0..scenario.robot.len() {
-        let spec = ProcessSpec::new(
-            format!("module-{i}"),
-            binaries.join("module-node"),
-            Role::Participant,
-        )
-        .args(["--module".to_string(), i.to_string()]);
+        let spec = process(ProcessName::Module(i), binaries, Role::Participant)
+            .args(["--module".to_string(), i.to_string()]);
         // A module the scenario kills and brings back is started again after its death; the
         // new process waits for its restart tick.
         processes.push(if scenario.faults.restart(i).is_some() {
@@ -275,8 +278,8 @@ fn watch_progress(
     done: Arc<AtomicBool>,
 ) -> std::thread::JoinHandle<()> {
     std::thread::spawn(move || {
-        let mut telemetry = Follow::new(run_dir.join("telemetry.csv"));
-        let mut evaluations = Follow::new(run_dir.join("evaluations.csv"));
+        let mut telemetry = Follow::new(RunFile::Telemetry.path(&run_dir));
+        let mut evaluations = Follow::new(RunFile::Evaluations.path(&run_dir));
         while !done.load(Ordering::SeqCst) {
             telemetry.read();
             progress.set_position(telemetry.lines.saturating_sub(1));

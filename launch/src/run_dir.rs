@@ -13,6 +13,7 @@
 //! ```
 
 use protocol::Robot;
+use protocol::run_files::{RecordError, RunFile};
 use protocol::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::fs;
@@ -88,10 +89,8 @@ const RESERVE_BYTES: usize = 16 * 1024;
 const RESERVE: &str = ".reserve";
 
 /// Reads a run directory's `run.toml`.
-pub fn read_info(dir: &Path) -> Result<RunInfo, String> {
-    let path = dir.join("run.toml");
-    let text = fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+pub fn read_info(dir: &Path) -> Result<RunInfo, RecordError> {
+    RunFile::Run.read_toml(dir)
 }
 
 /// A run directory being written.
@@ -104,7 +103,7 @@ impl RunDir {
     /// Creates the directory (and parents). Refuses one that already holds a run, so nothing
     /// recorded is overwritten.
     pub fn create(path: &Path) -> Result<RunDir, RunDirError> {
-        if path.join("telemetry.csv").exists() {
+        if RunFile::Telemetry.path(path).exists() {
             return Err(RunDirError::AlreadyUsed(path.to_path_buf()));
         }
         fs::create_dir_all(path).map_err(|source| RunDirError::Io {
@@ -144,7 +143,7 @@ impl RunDir {
 
     /// Writes `run.toml`.
     pub fn write_info(&self, info: &RunInfo) -> Result<(), RunDirError> {
-        self.write_toml("run.toml", info)
+        self.write_toml(RunFile::Run, info)
     }
 
     /// Writes the robot to `robot.toml`, as its file was loaded.
@@ -153,7 +152,7 @@ impl RunDir {
         // resolves to the same modules, and the symmetric mapping stays known to every process
         // (the master of `yamor run` shares the mirrored limbs' parameters as `yamor optimize`
         // does).
-        self.write_toml("robot.toml", &robot.genotype)
+        self.write_toml(RunFile::Robot, &robot.genotype)
     }
 
     /// Writes the resolved scenario to `scenario.toml`, its robot being `robot.toml` beside it:
@@ -162,16 +161,16 @@ impl RunDir {
     /// changes during the run.
     pub fn write_scenario(&self, scenario: &Scenario) -> Result<(), RunDirError> {
         self.write_toml(
-            "scenario.toml",
-            &scenario.resolved_file(Path::new("robot.toml")),
+            RunFile::Scenario,
+            &scenario.resolved_file(Path::new(RunFile::Robot.name())),
         )?;
         let world = scenario.world();
         let config = physics_server::WorldConfig::from_section(&world);
-        self.write_toml("world.toml", &config.to_section(&world.changes))
+        self.write_toml(RunFile::World, &config.to_section(&world.changes))
     }
 
-    fn write_toml<T: Serialize>(&self, name: &str, value: &T) -> Result<(), RunDirError> {
-        let path = self.path.join(name);
+    fn write_toml<T: Serialize>(&self, file: RunFile, value: &T) -> Result<(), RunDirError> {
+        let path = file.path(&self.path);
         let text = toml::to_string_pretty(value).map_err(|e| RunDirError::Encode {
             path: path.clone(),
             message: e.to_string(),

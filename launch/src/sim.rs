@@ -12,6 +12,7 @@ use physics_server::BuildError;
 use physics_server::faults::FaultLog;
 use physics_server::records::{RecordsError, TickRecords};
 use physics_server::summary::{Summary, TrackRecorder};
+use protocol::run_files::RunFile;
 use protocol::scenario::Scenario;
 use std::path::Path;
 use std::time::Instant;
@@ -31,12 +32,16 @@ pub enum SimError {
     Records(#[from] RecordError),
     #[error(transparent)]
     Telemetry(#[from] RecordsError),
+    #[error(transparent)]
+    File(#[from] protocol::run_files::RecordError),
+    #[error(transparent)]
+    WorldFigure(#[from] crate::world_figure::WorldFigureError),
 }
 
-fn fault_error(path: &Path, e: std::io::Error) -> SimError {
+fn fault_error(path: &Path, source: std::io::Error) -> SimError {
     SimError::Records(RecordError::Write {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        source,
     })
 }
 
@@ -132,7 +137,7 @@ fn simulate(
         if let Some(t) = sim.topology() {
             topology
                 .record(k, t, sim.robot())
-                .map_err(|e| fault_error(&dir.path().join("topology.csv"), e))?;
+                .map_err(|e| fault_error(&RunFile::Topology.path(dir.path()), e))?;
         }
         if let Some(record) = sim.evaluation() {
             records.evaluated(sim.master(), record)?;
@@ -151,27 +156,12 @@ fn simulate(
     let end = sim.world().root_pose().position;
     let wall = started.elapsed().as_secs_f64();
     let summary = Summary::new(&sim.robot().name, config.seed, ran, track.track(end), wall);
-    summary.write(dir.path()).map_err(|message| {
-        SimError::Records(RecordError::Write {
-            path: dir.path().join("summary.toml"),
-            message,
-        })
-    })?;
-    sim.broadcast().write(dir.path()).map_err(|message| {
-        SimError::Records(RecordError::Write {
-            path: dir.path().join("broadcast.toml"),
-            message,
-        })
-    })?;
+    summary.write(dir.path())?;
+    sim.broadcast().write(dir.path())?;
     if let Some(e) = sim.master_error() {
         return Err(SimError::Master(e.to_string()));
     }
     records.finish(sim.master())?;
-    crate::world_figure::write(dir.path()).map_err(|e| {
-        SimError::Records(RecordError::Write {
-            path: dir.path().join("fitness.png"),
-            message: e.to_string(),
-        })
-    })?;
+    crate::world_figure::write(dir.path())?;
     Ok((summary, sim.into_master()))
 }

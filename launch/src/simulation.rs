@@ -1,6 +1,6 @@
 //! The in-process runner: the lockstep tick protocol in one process.
 //!
-//! Tick k (DESIGN.md "Time"):
+//! Tick k (docs/architecture.md, "One tick"):
 //! 1. the physics server's state at t_k is recorded (root pose, joint angles);
 //! 2. every module handles tick k with the messages delivered at k and answers with its setpoint;
 //!    the master handles tick k and answers with the parameter messages it sends;
@@ -13,9 +13,9 @@
 //! same steps with the same library code, over iceoryx2 instead of [`CpgNetwork`]'s in-memory
 //! queues.
 
-use master_node::broadcast::{Broadcast, BroadcastReport};
+use master_node::broadcast::BroadcastReport;
 use master_node::deaths::ScheduledDeaths;
-use master_node::topology::FailureWatch;
+use master_node::session::{MasterInput, MasterSession};
 use master_node::{EvaluationRecord, Master, MasterLogic, OptimizingMasterError, ParameterChange};
 use module_node::CpgNetwork;
 use physics_server::faults::{Detection, FaultEvent};
@@ -51,27 +51,23 @@ pub struct Simulation {
     robot: Robot,
     core: ServerCore,
     cpg: CpgNetwork,
-    master: MasterLogic,
-    broadcast: Broadcast,
+    /// The master, driven as the master process drives it.
+    master: MasterSession,
     links: LinkPlan,
     acks: Vec<u64>,
-    sent: Vec<ParameterMessage>,
     evaluation: Option<EvaluationRecord>,
     master_error: Option<OptimizingMasterError>,
     faults: FaultSchedule,
-    watch: FailureWatch,
     /// Fault events of the last tick.
     events: Vec<(Tick, FaultEvent)>,
     /// The topology the master sent during the last tick.
     topology: Option<FailedSet>,
-    /// The master's scheduled deaths done, when they are emulated.
-    master_deaths: Option<ScheduledDeaths>,
-    /// The tick the master (its latest instance) began at.
-    master_began: Tick,
+    /// The master's scheduled deaths are emulated.
+    master_deaths: bool,
     /// The master died during the last tick and was not restarted yet.
     master_down: bool,
-    /// The master was restarted: it rejoins (and resumes, if `resume`) in the next tick.
-    master_rejoins: Option<bool>,
+    /// The master was restarted: it rejoins in the next tick (and resumes, if it was resumed).
+    master_rejoins: bool,
 }
 
 impl SimConfig {
@@ -81,11 +77,7 @@ impl SimConfig {
             seed: scenario.file.seed,
             world: WorldConfig::from_section(&scenario.world()),
             world_changes: scenario.world().changes(),
-            changes: scenario
-                .parameter_changes()
-                .into_iter()
-                .map(|(tick, message)| ParameterChange { tick, message })
-                .collect(),
+            changes: master_node::setup::scripted_changes(scenario),
             faults: scenario.faults.clone(),
             links: scenario.links.clone(),
         }
@@ -110,22 +102,25 @@ impl Simulation {
         Ok(Simulation {
             core,
             cpg: CpgNetwork::with_links(&robot, config.seed, &config.links),
-            broadcast: Broadcast::new(&robot, &config.links),
+            master: MasterSession::new(
+                master,
+                &robot,
+                &config.links,
+                false,
+                Vec::new(),
+                ScheduledDeaths::default(),
+            ),
             links: config.links.clone(),
             acks: vec![0; robot.len()],
-            master,
             robot,
-            sent: Vec::new(),
             evaluation: None,
             master_error: None,
             faults: config.faults.clone(),
-            watch: FailureWatch::default(),
             events: Vec::new(),
             topology: None,
-            master_deaths: None,
-            master_began: 0,
+            master_deaths: false,
             master_down: false,
-            master_rejoins: None,
+            master_rejoins: false,
         })
     }
 
@@ -134,7 +129,8 @@ impl Simulation {
     /// new one ([`Simulation::restart_master`]) before the next tick, as the physics server
     /// holds the clock for the new process in lockstep.
     pub fn emulate_master_deaths(&mut self) {
-        self.master_deaths = Some(ScheduledDeaths::default());
+        self.master_deaths = true;
+        self.master.schedule_deaths(self.faults.master.clone());
     }
 
     /// Whether the master died during the last tick and waits for [`Simulation::restart_master`].
@@ -146,27 +142,27 @@ impl Simulation {
     /// `master_node::setup::master_in` gives (resumed from the checkpoint, or new), with a
     /// broadcast to match and no topology known yet. It rejoins in the next tick.
     pub fn restart_master(&mut self, master: MasterLogic, resumed: bool) {
-        self.master = master;
-        self.broadcast = if resumed {
-            Broadcast::resumed(&self.robot, &self.links)
+        let schedule = if self.master_deaths {
+            self.faults.master.clone()
         } else {
-            Broadcast::new(&self.robot, &self.links)
+            Vec::new()
         };
-        self.watch = FailureWatch::default();
+        let deaths = self.master.deaths();
+        self.master =
+            MasterSession::new(master, &self.robot, &self.links, resumed, schedule, deaths);
         self.master_error = None;
-        self.master_began = self.core.tick();
         self.master_down = false;
-        self.master_rejoins = Some(resumed);
+        self.master_rejoins = true;
     }
 
     /// The master.
     pub fn master(&self) -> &MasterLogic {
-        &self.master
+        self.master.logic()
     }
 
     /// Ends the simulation, keeping the master (its records and optimiser state).
     pub fn into_master(self) -> MasterLogic {
-        self.master
+        self.master.into_logic()
     }
 
     /// The fitness evaluation that ended during the last tick, if any.
@@ -196,12 +192,12 @@ impl Simulation {
 
     /// What the master's broadcast did so far (vectors, resends, acknowledgements).
     pub fn broadcast(&self) -> BroadcastReport {
-        self.broadcast.report()
+        self.master.broadcast()
     }
 
     /// The master's parameter vector in force.
     pub fn vector(&self) -> &[ParameterMessage] {
-        self.broadcast.vector()
+        self.master.vector()
     }
 
     /// The physics world.
@@ -222,34 +218,6 @@ impl Simulation {
     /// Simulated time at the start of the next tick, s.
     pub fn time(&self) -> f64 {
         self.core.tick() as f64 * TICK
-    }
-
-    /// The master's start of tick `tick`: whether it takes part (false: it is dead, or dies
-    /// now). A restarted master rejoins, and resumes its interrupted evaluation, as the master
-    /// process does at its first tick.
-    fn master_step(&mut self, tick: Tick) -> bool {
-        if self.master_down {
-            return false;
-        }
-        if let Some(resumed) = self.master_rejoins.take() {
-            self.events.push((tick, FaultEvent::MasterBack));
-            if resumed
-                && let MasterLogic::Optimizing(m) = &mut self.master
-                && let Err(e) = m.resume(tick, &mut self.sent)
-            {
-                self.master_error.get_or_insert(e);
-            }
-        }
-        if let Some(deaths) = self.master_deaths.as_mut()
-            && deaths.due(&self.faults.master, self.master_began, tick)
-        {
-            deaths.count();
-            self.master_down = true;
-            let how = Detection::Scheduled;
-            self.events.push((tick, FaultEvent::MasterGone { how }));
-            return false;
-        }
-        true
     }
 
     /// Runs one tick and returns its record: the state at the tick's start and the commands
@@ -296,37 +264,38 @@ impl Simulation {
                     .push((tick, FaultEvent::ModuleRejoined { module: i }));
             }
         }
-        self.sent.clear();
         let root = self.core.row().root.position;
         self.evaluation = None;
-        if !self.master_step(tick) {
+        if self.master_down {
             self.core.finish_tick();
             return self.core.row();
         }
-        if let Some(topology) = self.watch.update(failed) {
+        if std::mem::take(&mut self.master_rejoins) {
+            self.events.push((tick, FaultEvent::MasterBack));
+        }
+        let out = self.master.on_tick(MasterInput {
+            tick,
+            failed,
+            root: [root[0], root[1]],
+            acks: &self.acks,
+        });
+        if out.dies {
+            self.master_down = true;
+            let how = Detection::Scheduled;
+            self.events.push((tick, FaultEvent::MasterGone { how }));
+            self.core.finish_tick();
+            return self.core.row();
+        }
+        if let Some(topology) = out.topology {
             self.cpg.send_topology(tick, topology);
             self.topology = Some(topology);
-            for m in 0..n {
-                self.broadcast.set_live(m, !topology.contains(m));
-            }
-            if let Err(e) = self.master.on_failures(tick, topology) {
-                self.master_error.get_or_insert(e);
-            }
         }
-        if self.master_error.is_none() {
-            match self
-                .master
-                .on_tick(tick, [root[0], root[1]], &mut self.sent)
-            {
-                Ok(evaluation) => self.evaluation = evaluation,
-                Err(e) => self.master_error = Some(e),
-            }
+        if let Some(e) = out.error {
+            self.master_error.get_or_insert(e);
         }
-        // A master that failed sends nothing more (the master process would have ended).
-        if self.master_error.is_none()
-            && let Some((seq, vector)) = self.broadcast.on_tick(tick, &self.sent, &self.acks)
-        {
-            self.cpg.send_vector(tick, seq, vector);
+        self.evaluation = out.evaluation;
+        if let Some((seq, vector)) = &out.vector {
+            self.cpg.send_vector(tick, *seq, vector);
         }
         self.core.finish_tick();
         self.core.row()

@@ -4,6 +4,7 @@
 //! `world.csv`), so `yamor run` and `yamor optimize` draw the same figure.
 
 use crate::plot::{Plot, PlotError, Series};
+use protocol::run_files::RunFile;
 use std::path::Path;
 
 /// One row of `world.csv`.
@@ -131,7 +132,7 @@ pub fn write(run_dir: &Path) -> Result<bool, WorldFigureError> {
     }
     let evaluations = yamor_viewer::evaluations::load(run_dir)
         .map_err(|e| WorldFigureError::Read {
-            path: run_dir.join("evaluations.csv"),
+            path: RunFile::Evaluations.path(run_dir),
             message: e.to_string(),
         })?
         .unwrap_or_default();

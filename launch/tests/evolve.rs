@@ -5,7 +5,7 @@ use indicatif::ProgressBar;
 use launch::evolve::{
     EvolveOptions, EvolveSpec, Physics, can_assemble, evaluate_all, forward_speed, run_evolution,
 };
-use master_node::evolve::{EvolutionConfig, Limits, Mutation};
+use coevolution::{EvolutionConfig, Limits, Mutation};
 use physics_server::RobotWorld;
 use protocol::Robot;
 use protocol::scenario::Scenario;
@@ -164,7 +164,7 @@ fn fitness_does_not_depend_on_the_number_of_threads() {
     let spec = tiny(4, 4, 1);
     let world = spec.evaluation.physics.world();
     let assembly = move |r: &Robot| can_assemble(r, &world);
-    let e = master_node::evolve::Evolution::new(spec.evolution, &assembly).expect("valid");
+    let e = coevolution::Evolution::new(spec.evolution, &assembly).expect("valid");
     let genomes: Vec<_> = e.population().iter().map(|i| i.genome.clone()).collect();
     assert_eq!(
         evaluate_all(&genomes, &spec, 1, &|| ()),

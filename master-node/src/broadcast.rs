@@ -15,6 +15,7 @@
 
 use protocol::link::{Endpoint, Fate, Link, LinkPlan};
 use protocol::message::{ParameterMessage, Tick};
+use protocol::run_files::{RecordError, RunFile};
 use protocol::units::TICK;
 use protocol::{ModuleIndex, Robot};
 use serde::{Deserialize, Serialize};
@@ -188,11 +189,8 @@ impl Broadcast {
 
 impl BroadcastReport {
     /// Writes `broadcast.toml` into the run directory `dir`.
-    pub fn write(&self, dir: &Path) -> Result<(), String> {
-        let path = dir.join("broadcast.toml");
-        let text = toml::to_string_pretty(self).map_err(|e| format!("{}: {e}", path.display()))?;
-        protocol::atomic::write_whole(&path, text.as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))
+    pub fn write(&self, dir: &Path) -> Result<(), RecordError> {
+        RunFile::Broadcast.write_toml(dir, self).map(|_| ())
     }
 }
 

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The checkpoint's file name in the run directory.
-pub const CHECKPOINT_FILE: &str = "master.checkpoint";
+pub const CHECKPOINT_FILE: &str = protocol::run_files::RunFile::MasterCheckpoint.name();
 
 /// The first line of every checkpoint: names the format and its version.
 const MAGIC: &[u8] = b"yamor master checkpoint v1\n";

@@ -12,7 +12,7 @@ use protocol::message::Tick;
 use std::path::Path;
 
 /// The file that counts the scheduled deaths done, in the run directory.
-pub const DEATHS_FILE: &str = "master.deaths";
+pub const DEATHS_FILE: &str = protocol::run_files::RunFile::MasterDeaths.name();
 
 /// How far through its death schedule the master is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -51,6 +51,11 @@ impl ScheduledDeaths {
     /// Counts one more death and writes the count to `dir` (a temporary file, then a rename).
     pub fn record(&mut self, dir: &Path) -> std::io::Result<()> {
         self.count();
+        self.save(dir)
+    }
+
+    /// Writes the count to `dir` (a temporary file, then a rename).
+    pub fn save(&self, dir: &Path) -> std::io::Result<()> {
         let tmp = dir.join(format!(".{DEATHS_FILE}.tmp"));
         std::fs::write(&tmp, format!("{}\n", self.done))?;
         std::fs::rename(&tmp, dir.join(DEATHS_FILE))

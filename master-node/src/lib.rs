@@ -9,8 +9,8 @@
 //!   Powell, sets the next gait;
 //! - [`setup`] builds the master a scenario asks for; [`records`] writes what it does into the run
 //!   directory, and [`checkpoint`] saves its state after every evaluation so it can resume;
-//! - [`evolve`] is the offline genetic algorithm over tree genomes (configuration and CPG
-//!   co-evolved), an ask/tell state machine like Powell;
+//! - [`session`] is one master's life in a run without IO (resume, scheduled death, failure
+//!   watch, logic, broadcast), driven by both runners;
 //! - [`broadcast`] sends the parameter vectors with sequence numbers and resends a vector until
 //!   every live module has acknowledged it;
 //! - [`node`] is the master process on the bus.
@@ -18,7 +18,6 @@
 pub mod broadcast;
 pub mod checkpoint;
 pub mod deaths;
-pub mod evolve;
 mod logic;
 pub mod node;
 mod online_master;
@@ -26,6 +25,7 @@ pub mod optimize;
 pub mod progress;
 pub mod records;
 mod schedule;
+pub mod session;
 pub mod setup;
 pub mod topology;
 

@@ -17,18 +17,20 @@
 //! acknowledgements come in the tick message), then acknowledges the tick to the physics server.
 //! At the end it writes `broadcast.toml` (vectors, resends, acknowledgements).
 
-use crate::broadcast::Broadcast;
+use crate::OptimizingMasterError;
 use crate::deaths::{DEATHS_FILE, ScheduledDeaths};
 use crate::records::{RecordError, Records};
+use crate::session::{MasterInput, MasterSession};
 use crate::setup::{OptimizerSetupError, master_in};
-use crate::topology::{FailureWatch, TopologyLog};
-use crate::{MasterLogic, OptimizingMasterError};
+use crate::topology::TopologyLog;
 use protocol::bus::{
-    Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, SENDER_MASTER, TickError,
-    TopologyMessage, TopologyPublisher, encode_parameters, reach_new_subscribers,
+    Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, TickError, TopologyMessage,
+    TopologyPublisher, encode_parameters, reach_new_subscribers,
 };
 use protocol::fault::FailedSet;
 use protocol::message::{ParameterMessage, Tick};
+use protocol::names::{ProcessName, Sender};
+use protocol::run_files::RunFile;
 use protocol::scenario::{Scenario, ScenarioError};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -62,6 +64,8 @@ pub enum MasterError {
     Optimizer(#[from] OptimizingMasterError),
     #[error(transparent)]
     Record(#[from] RecordError),
+    #[error(transparent)]
+    File(#[from] protocol::run_files::RecordError),
 }
 
 /// What the master process did.
@@ -77,13 +81,6 @@ pub struct MasterReport {
     pub rejected: u64,
 }
 
-fn send_error<E: std::fmt::Debug>(service: &'static str) -> impl Fn(E) -> BusError {
-    move |e| BusError::Send {
-        service: service.into(),
-        message: format!("{e:?}"),
-    }
-}
-
 fn publish(
     publisher: &ParameterPublisher,
     run_id: u64,
@@ -94,12 +91,12 @@ fn publish(
     let bytes = encode_parameters(seq, vector)?;
     let mut sample = publisher
         .loan_slice_uninit(bytes.len())
-        .map_err(send_error("yamor/parameters"))?;
-    *sample.user_header_mut() = Header::new(SENDER_MASTER, run_id, tick);
+        .map_err(BusError::send("yamor/parameters"))?;
+    *sample.user_header_mut() = Header::new(Sender::Master, run_id, tick);
     sample
         .write_from_slice(&bytes)
         .send()
-        .map_err(send_error("yamor/parameters"))?;
+        .map_err(BusError::send("yamor/parameters"))?;
     Ok(())
 }
 
@@ -111,88 +108,78 @@ fn publish_topology(
 ) -> Result<(), BusError> {
     publisher
         .send_copy(TopologyMessage {
-            header: Header::new(SENDER_MASTER, run_id, tick),
+            header: Header::new(Sender::Master, run_id, tick),
             failed: failed.0,
         })
-        .map_err(send_error("yamor/topology"))?;
+        .map_err(BusError::send("yamor/topology"))?;
     Ok(())
 }
 
 /// Runs the master until the server's stop tick or `stop`.
 pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, MasterError> {
-    let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
+    let dir = &options.run_dir;
+    let scenario = Scenario::load(&RunFile::Scenario.path(dir))?;
     let robot = &scenario.robot;
-    let (mut master, resumed) = master_in(&scenario, &options.run_dir)?;
+    let (logic, resumed) = master_in(&scenario, dir)?;
     if resumed {
         tracing::warn!(
-            evaluations = master.optimizer().map_or(0, |m| m.records().len()),
+            evaluations = logic.optimizer().map_or(0, |m| m.records().len()),
             "resuming from the checkpoint"
         );
     }
-    let mut records = Records::create(&master, robot, &options.run_dir)?;
-    // Sequence numbers, acknowledgements and resends: the same code as the in-process runner.
-    let mut broadcast = if resumed {
-        Broadcast::resumed(robot, &scenario.links)
-    } else {
-        Broadcast::new(robot, &scenario.links)
-    };
-    let bus = Bus::open("master", &options.bus, robot.len())?;
+    let mut records = Records::create(&logic, robot, dir)?;
+    // Scheduled deaths done by earlier processes of the master count in the run directory.
+    let deaths = ScheduledDeaths::load(dir);
+    let schedule = scenario.faults.master.clone();
+    let mut master = MasterSession::new(logic, robot, &scenario.links, resumed, schedule, deaths);
+    let bus = Bus::open_as(ProcessName::Master, &options.bus, robot.len())?;
     let run_id = options.run_id;
-    let mut barrier = Participant::new(&bus, SENDER_MASTER, run_id, options.silence_timeout)?;
+    let mut barrier = Participant::new(&bus, Sender::Master, run_id, options.silence_timeout)?;
     let parameters = bus.parameter_publisher()?;
     let topology = bus.topology_publisher()?;
-    let mut watch = FailureWatch::default();
-    let mut topology_log = TopologyLog::new(&options.run_dir);
+    let mut topology_log = TopologyLog::new(dir);
     let mut report = MasterReport::default();
-    let mut sent = Vec::new();
-    let mut first = true;
-    // Scheduled deaths done by earlier processes of the master; this one's first tick.
-    let mut deaths = ScheduledDeaths::load(&options.run_dir);
-    let mut first_tick: Option<Tick> = None;
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
-        sent.clear();
-        if std::mem::take(&mut first)
-            && resumed
-            && let MasterLogic::Optimizing(m) = &mut master
-        {
-            m.resume(k, &mut sent)?;
-            tracing::warn!(
-                tick = k,
-                "resumed: the interrupted evaluation starts again here"
-            );
-        }
-        let began = *first_tick.get_or_insert(k);
-        if deaths.due(&scenario.faults.master, began, k) {
+        let modules = (tick.modules as usize).min(tick.acks.len());
+        let out = master.on_tick(MasterInput {
+            tick: k,
+            failed: FailedSet(tick.failed),
+            root: [tick.root.position[0], tick.root.position[1]],
+            acks: &tick.acks[..modules],
+        });
+        if out.dies {
             tracing::error!(tick = k, "the scenario kills the master now");
-            if let Err(e) = deaths.record(&options.run_dir) {
+            if let Err(e) = master.deaths().save(dir) {
                 tracing::error!("cannot count the death in {DEATHS_FILE}: {e}");
             }
             // SAFETY: raise(3) of SIGKILL on this process: the scheduled, real death.
             unsafe { libc::raise(libc::SIGKILL) };
         }
-        if let Some(failed) = watch.update(FailedSet(tick.failed)) {
+        if let Some(failed) = out.topology {
             publish_topology(&topology, run_id, k, failed)?;
             topology_log
                 .record(k, failed, robot)
-                .map_err(|e| RecordError::Write {
-                    path: options.run_dir.join("topology.csv"),
-                    message: e.to_string(),
+                .map_err(|source| RecordError::Write {
+                    path: RunFile::Topology.path(dir),
+                    source,
                 })?;
-            for m in 0..robot.len() {
-                broadcast.set_live(m, !failed.contains(m));
-            }
-            master.on_failures(k, failed)?;
         }
-        let root = tick.root.position;
-        if let Some(record) = master.on_tick(k, [root[0], root[1]], &mut sent)? {
-            records.evaluated(&master, &record)?;
+        if let Some(e) = out.error {
+            return Err(e.into());
         }
-        let modules = (tick.modules as usize).min(tick.acks.len());
-        if let Some((seq, vector)) = broadcast.on_tick(k, &sent, &tick.acks[..modules]) {
-            publish(&parameters, run_id, k, seq, vector)?;
+        if let Some(record) = &out.evaluation {
+            records.evaluated(master.logic(), record)?;
+        }
+        if let Some((seq, vector)) = &out.vector {
+            publish(&parameters, run_id, k, *seq, vector)?;
             report.vectors += 1;
-            tracing::info!(tick = k, seq, changes = sent.len(), "parameters sent");
+            tracing::info!(
+                tick = k,
+                seq,
+                changes = master.sent().len(),
+                "parameters sent"
+            );
         }
         // A process that subscribed since the last tick (a restarted module) gets the latest
         // vector and topology now, before its start tick (the server waited for its hello before
@@ -205,14 +192,8 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
         report.ticks += 1;
     }
     report.rejected = barrier.rejected();
-    report.resends = broadcast.resends();
-    records.finish(&master)?;
-    broadcast
-        .report()
-        .write(&options.run_dir)
-        .map_err(|message| RecordError::Write {
-            path: options.run_dir.join("broadcast.toml"),
-            message,
-        })?;
+    report.resends = master.resends();
+    records.finish(master.logic())?;
+    master.broadcast().write(dir)?;
     Ok(report)
 }

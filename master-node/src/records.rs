@@ -17,25 +17,32 @@ use crate::optimize::Candidate;
 use crate::setup::OptimizationSummary;
 use crate::{EvaluationRecord, IterationRecord, MasterLogic};
 use protocol::Robot;
+use protocol::run_files::RunFile;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// Writing a master's records failed.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    #[error("cannot write {path}: {message}")]
-    Write { path: PathBuf, message: String },
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    File(#[from] protocol::run_files::RecordError),
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
 }
 
-const EVALUATIONS: &str = "evaluations.csv";
+const EVALUATIONS: &str = RunFile::Evaluations.name();
 const EVALUATIONS_HEADER: &str =
     "index,started_s,ended_s,iteration,line,fitness,settled,best,estimates,vector";
-const ITERATIONS: &str = "iterations.csv";
+const ITERATIONS: &str = RunFile::Iterations.name();
 const ITERATIONS_HEADER: &str = "iteration,ended_s,evaluations,speed_start,speed_end,best";
 /// The best gait so far, as a robot file.
-pub const BEST_ROBOT: &str = "best-robot.toml";
+pub const BEST_ROBOT: &str = RunFile::BestRobot.name();
 
 struct Files {
     evaluations: File,
@@ -160,19 +167,16 @@ impl Records {
         if let Some((best, speed)) = m.optimizer().best() {
             write_best_robot(&self.dir, &self.robot, &best, speed)?;
         }
-        let text = toml::to_string_pretty(&result).map_err(|e| RecordError::Write {
-            path: self.dir.join("optimization.toml"),
-            message: e.to_string(),
-        })?;
-        write_file(&self.dir, "optimization.toml", text.as_bytes())
+        RunFile::Optimization.write_toml(&self.dir, &result)?;
+        Ok(())
     }
 }
 
 fn write_error(dir: &Path, name: &str) -> impl Fn(std::io::Error) -> RecordError {
     let path = dir.join(name);
-    move |e| RecordError::Write {
+    move |source| RecordError::Write {
         path: path.clone(),
-        message: e.to_string(),
+        source,
     }
 }
 
@@ -223,9 +227,6 @@ fn write_best_robot(
     speed: f64,
 ) -> Result<(), RecordError> {
     let file = best_robot(robot, best, speed).to_explicit_file();
-    let text = toml::to_string_pretty(&file).map_err(|e| RecordError::Write {
-        path: dir.join(BEST_ROBOT),
-        message: e.to_string(),
-    })?;
-    write_file(dir, BEST_ROBOT, text.as_bytes())
+    RunFile::BestRobot.write_toml(dir, &file)?;
+    Ok(())
 }

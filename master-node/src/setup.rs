@@ -62,12 +62,16 @@ pub fn master_for(scenario: &Scenario) -> Result<MasterLogic, OptimizerSetupErro
     if scenario.file.optimizer.is_some() {
         return optimizing_master(scenario);
     }
-    let changes = scenario
+    Ok(MasterLogic::Scripted(Master::new(scripted_changes(scenario))))
+}
+
+/// The scenario's scripted parameter changes (its `[[change]]` sections), at their ticks.
+pub fn scripted_changes(scenario: &Scenario) -> Vec<ParameterChange> {
+    scenario
         .parameter_changes()
         .into_iter()
         .map(|(tick, message)| ParameterChange { tick, message })
-        .collect();
-    Ok(MasterLogic::Scripted(Master::new(changes)))
+        .collect()
 }
 
 /// The optimising master a scenario asks for.

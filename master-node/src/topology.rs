@@ -6,6 +6,7 @@
 use protocol::Robot;
 use protocol::fault::{FailedSet, coupling_source};
 use protocol::message::Tick;
+use protocol::run_files::RunFile;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -42,7 +43,7 @@ impl TopologyLog {
     /// Records into `dir/topology.csv` (created at the first change, appended to if it exists).
     pub fn new(dir: &Path) -> TopologyLog {
         TopologyLog {
-            path: dir.join("topology.csv"),
+            path: RunFile::Topology.path(dir),
             file: None,
             before: FailedSet::NONE,
         }

@@ -127,6 +127,23 @@ pub struct MasterMessage {
     pub parameters: Vec<ParameterMessage>,
 }
 
+impl MasterMessage {
+    /// Vector number `seq` as module `module` takes it in: its own entries only.
+    pub fn for_module(
+        module: ModuleIndex,
+        seq: u64,
+        vector: impl IntoIterator<Item = ParameterMessage>,
+    ) -> MasterMessage {
+        MasterMessage {
+            seq,
+            parameters: vector
+                .into_iter()
+                .filter(|p| p.module_index() == module)
+                .collect(),
+        }
+    }
+}
+
 /// Everything on its way to one module: its ancestors' states and the master's messages, each
 /// behind its emulated link, and the master's topology.
 ///

@@ -11,6 +11,8 @@
 //!   its delivery tick; both runners feed the firmware through it.
 //! - [`BusHistory`]: what the bus keeps for a restarted module, handed to its fresh inbox the
 //!   same way by both runners.
+//! - [`ModuleSession`]: one module process's life in a run without IO (its death, its silent
+//!   wait as a restarted process, its history); `node.rs` only moves messages to and from it.
 
 mod coupling;
 mod firmware;
@@ -22,6 +24,7 @@ mod network;
 pub mod node;
 mod oscillator;
 mod parent;
+mod session;
 
 pub use coupling::Coupling;
 pub use firmware::{Firmware, FirmwareConfig, Inbound, Outbound, ParameterRejected};
@@ -32,3 +35,4 @@ pub use integrator::{Rkf45, StepStats};
 pub use network::CpgNetwork;
 pub use oscillator::{Oscillator, OscillatorState};
 pub use parent::ParentView;
+pub use session::{Begin, Heard, ModuleSession};

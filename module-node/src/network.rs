@@ -110,17 +110,6 @@ impl CpgNetwork {
         self.next_tick
     }
 
-    fn message_for(module: ModuleIndex, seq: u64, vector: &[ParameterMessage]) -> MasterMessage {
-        MasterMessage {
-            seq,
-            parameters: vector
-                .iter()
-                .filter(|p| p.module_index() == module)
-                .copied()
-                .collect(),
-        }
-    }
-
     /// Broadcasts the master's parameter vector number `seq`, sent during tick `sent`: every
     /// live module takes in its entries through its own master link.
     pub fn send_vector(&mut self, sent: Tick, seq: u64, vector: &[ParameterMessage]) {
@@ -128,7 +117,7 @@ impl CpgNetwork {
         self.latest_vector = Some((sent, seq, vector.to_vec()));
         for (i, inbox) in self.inboxes.iter_mut().enumerate() {
             if !self.dead[i] {
-                inbox.master(sent, CpgNetwork::message_for(i, seq, vector));
+                inbox.master(sent, MasterMessage::for_module(i, seq, vector.iter().copied()));
             }
         }
     }
@@ -187,7 +176,7 @@ impl CpgNetwork {
             }
         }
         if let Some((sent, seq, vector)) = &self.latest_vector {
-            history.keep_vector(*sent, CpgNetwork::message_for(module, *seq, vector));
+            history.keep_vector(*sent, MasterMessage::for_module(module, *seq, vector.iter().copied()));
         }
         self.inboxes[module] = history.fresh_inbox(&self.robot, module, &self.links, failed);
     }

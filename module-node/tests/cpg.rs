@@ -1,4 +1,4 @@
-//! The CPG against the properties of paper Eq. 2-4 (DESIGN.md "The CPG").
+//! The CPG against the properties of paper Eq. 2-4 (docs/model.md, "The CPG").
 
 use module_node::{CpgNetwork, Oscillator};
 use protocol::Robot;

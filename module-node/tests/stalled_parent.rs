@@ -1,7 +1,7 @@
 //! Eq. 2-3 far from the limit cycle: when a parent's E drops to the optimiser's lower bound, its
 //! oscillator is overdamped and nearly still, and a child fed that state can leave its own cycle
 //! (docs/reproduction.md). The firmware must follow the equations there too: it is checked
-//! against an independent fixed-step RK4 integration of DESIGN.md's equations.
+//! against an independent fixed-step RK4 integration of the equations (docs/model.md, "The CPG").
 
 use module_node::CpgNetwork;
 use protocol::Robot;
@@ -34,7 +34,7 @@ energy = 0.7382
 phase = 6.2404
 "#;
 
-/// DESIGN.md "The CPG", written out again: tau = 1/pi, alpha = 1, w = 1.5; oscillator i > 0 is
+/// docs/model.md "The CPG", written out again: tau = 1/pi, alpha = 1, w = 1.5; oscillator i > 0 is
 /// coupled to oscillator i - 1.
 fn derivative(energy: &[f64], phase: &[f64], s: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let tau = 1.0 / std::f64::consts::PI;

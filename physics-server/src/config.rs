@@ -83,7 +83,7 @@ pub struct WorldConfig {
     /// Warm-start the joint constraints (rapier's `warmstart_joints`): every substep starts from
     /// the impulses of the previous one instead of from zero, so fewer sweeps converge.
     pub warmstart_joints: bool,
-    /// Gravitational acceleration, m/s^2, pointing along `-z` (standard gravity 9.81, DESIGN.md).
+    /// Gravitational acceleration, m/s^2, pointing along `-z` (standard gravity 9.81).
     pub gravity: f64,
     /// Coulomb friction coefficient between the modules and the ground, and between modules.
     /// The paper does not give it; 1.0 is ODE's customary `mu = 1` of robot simulations of the

@@ -2,8 +2,10 @@
 //! event (a module's death detected, a module rejoining, the master gone or back), with its tick.
 //! The file is created at the first event and flushed at every row.
 
-use protocol::bus::{BusDomain, ListedNode, NodeLiveness, SENDER_MASTER, list_nodes};
+use protocol::bus::{BusDomain, ListedNode, NodeLiveness, list_nodes};
 use protocol::message::Tick;
+use protocol::names::{ProcessName, Sender};
+use protocol::run_files::RunFile;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -60,7 +62,7 @@ impl FaultLog {
     /// Records into `dir/faults.csv`.
     pub fn new(dir: &Path) -> FaultLog {
         FaultLog {
-            path: dir.join("faults.csv"),
+            path: RunFile::Faults.path(dir),
             file: None,
             events: Vec::new(),
         }
@@ -104,11 +106,11 @@ impl FaultLog {
     }
 }
 
-/// The sender (module index or [`SENDER_MASTER`]) a node name stands for.
-fn sender_of(name: &str) -> Option<u32> {
-    match name {
-        "master" => Some(SENDER_MASTER),
-        other => other.strip_prefix("module-")?.parse().ok(),
+/// The participant (a module or the master) a node name stands for.
+fn sender_of(name: &str) -> Option<Sender> {
+    match ProcessName::parse(name)? {
+        ProcessName::PhysicsServer => None,
+        process => Some(process.sender()),
     }
 }
 
@@ -122,8 +124,8 @@ fn sender_of(name: &str) -> Option<u32> {
 ///   missing node is a death. Not concluded while the listing holds a node it cannot name.
 ///
 /// Both rules together make the detection independent of who cleans up dead nodes.
-pub fn dead_among(nodes: &[ListedNode], awaited: &[u32]) -> Vec<(u32, Detection)> {
-    let named = |s: u32, liveness: NodeLiveness| {
+pub fn dead_among(nodes: &[ListedNode], awaited: &[Sender]) -> Vec<(Sender, Detection)> {
+    let named = |s: Sender, liveness: NodeLiveness| {
         nodes
             .iter()
             .any(|n| n.liveness == liveness && n.name.as_deref().and_then(sender_of) == Some(s))
@@ -144,7 +146,7 @@ pub fn dead_among(nodes: &[ListedNode], awaited: &[u32]) -> Vec<(u32, Detection)
 
 /// [`dead_among`] the nodes of `domain`, after removing the stale resources of the dead ones
 /// (the physics server is the only process that removes them; `protocol::bus::Bus::open`).
-pub fn dead_participants(domain: &BusDomain, awaited: &[u32]) -> Vec<(u32, Detection)> {
+pub fn dead_participants(domain: &BusDomain, awaited: &[Sender]) -> Vec<(Sender, Detection)> {
     match list_nodes(domain, true) {
         Ok(nodes) => dead_among(&nodes, awaited),
         Err(e) => {
@@ -175,8 +177,8 @@ mod tests {
             node("module-5", NodeLiveness::Alive),
         ];
         assert_eq!(
-            dead_among(&nodes, &[3, 5]),
-            vec![(3, Detection::NodeRemoved)]
+            dead_among(&nodes, &[Sender::Module(3), Sender::Module(5)]),
+            vec![(Sender::Module(3), Detection::NodeRemoved)]
         );
     }
 
@@ -187,10 +189,13 @@ mod tests {
             node("module-1", NodeLiveness::Alive),
         ];
         assert_eq!(
-            dead_among(&nodes, &[SENDER_MASTER, 1, 2]),
+            dead_among(
+                &nodes,
+                &[Sender::Master, Sender::Module(1), Sender::Module(2)]
+            ),
             vec![
-                (SENDER_MASTER, Detection::DeadNode),
-                (2, Detection::NodeRemoved)
+                (Sender::Master, Detection::DeadNode),
+                (Sender::Module(2), Detection::NodeRemoved)
             ]
         );
         nodes.push(ListedNode {
@@ -198,8 +203,8 @@ mod tests {
             liveness: NodeLiveness::Unknown,
         });
         assert_eq!(
-            dead_among(&nodes, &[SENDER_MASTER, 2]),
-            vec![(SENDER_MASTER, Detection::DeadNode)]
+            dead_among(&nodes, &[Sender::Master, Sender::Module(2)]),
+            vec![(Sender::Master, Detection::DeadNode)]
         );
     }
 }

@@ -30,6 +30,7 @@
 //! Units: SI (m, kg, s, rad, N m) everywhere.
 
 mod assemble;
+pub mod barrier;
 mod config;
 mod core;
 pub mod csv_rows;

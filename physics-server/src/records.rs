@@ -7,16 +7,17 @@ use crate::poses::PoseWriter;
 use crate::telemetry::{TelemetryRow, TelemetryWriter};
 use protocol::Robot;
 use protocol::message::Tick;
+use protocol::run_files::RunFile;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// The telemetry file's name in a run directory.
-pub const TELEMETRY_FILE: &str = "telemetry.csv";
+pub const TELEMETRY_FILE: &str = RunFile::Telemetry.name();
 /// The pose file's name in a run directory.
-pub const POSES_FILE: &str = "poses.csv";
+pub const POSES_FILE: &str = RunFile::Poses.name();
 /// The world changes' file in a run directory: `tick,t,field,value`, one row per field a
 /// `[[world.change]]` set, written when the change is applied (absent when none was).
-pub const WORLD_FILE: &str = "world.csv";
+pub const WORLD_FILE: &str = RunFile::WorldChanges.name();
 
 /// A record file could not be written.
 #[derive(Debug, thiserror::Error)]

@@ -1,5 +1,6 @@
 //! The summary of a run, as written to `summary.toml` by `yamor sim` and the physics server.
 
+use protocol::run_files::{RecordError, RunFile};
 use protocol::units::TICK;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -115,18 +116,12 @@ impl Summary {
     }
 
     /// Writes `summary.toml` into `dir`.
-    pub fn write(&self, dir: &Path) -> Result<(), String> {
-        let path = dir.join("summary.toml");
-        let text = toml::to_string_pretty(self).map_err(|e| format!("{}: {e}", path.display()))?;
-        protocol::atomic::write_whole(&path, text.as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))
+    pub fn write(&self, dir: &Path) -> Result<(), RecordError> {
+        RunFile::Summary.write_toml(dir, self).map(|_| ())
     }
 
     /// Reads `summary.toml` from `dir`.
-    pub fn read(dir: &Path) -> Result<Summary, String> {
-        let path = dir.join("summary.toml");
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn read(dir: &Path) -> Result<Summary, RecordError> {
+        RunFile::Summary.read_toml(dir)
     }
 }

@@ -5,6 +5,7 @@
 //! in-memory bus. A message sent during tick k is delivered at tick k + 1 at the earliest.
 
 use crate::robot::ModuleIndex;
+#[cfg(feature = "bus")]
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Tick number: tick k starts at simulated time k * 10 ms.
@@ -12,9 +13,13 @@ pub type Tick = u64;
 
 /// The state (x, v) of one oscillator, sent to the children of its module every tick and relayed
 /// unchanged by rigid modules.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
-#[type_name("yamor::StateMessage")]
+#[cfg_attr(
+    feature = "bus",
+    derive(ZeroCopySend),
+    type_name("yamor::StateMessage")
+)]
 pub struct StateMessage {
     /// The module whose oscillator this is (not the relaying module).
     pub origin: u32,
@@ -27,9 +32,13 @@ pub struct StateMessage {
 }
 
 /// A module's servo command for one tick, with what the module knows of its own oscillator.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
-#[type_name("yamor::SetpointMessage")]
+#[cfg_attr(
+    feature = "bus",
+    derive(ZeroCopySend),
+    type_name("yamor::SetpointMessage")
+)]
 pub struct SetpointMessage {
     /// Target joint angle at the start of the tick, rad.
     pub target: f64,
@@ -47,9 +56,13 @@ pub struct SetpointMessage {
 }
 
 /// New CPG parameters for one module, from the master. They take effect without a reset.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
-#[type_name("yamor::ParameterMessage")]
+#[cfg_attr(
+    feature = "bus",
+    derive(ZeroCopySend),
+    type_name("yamor::ParameterMessage")
+)]
 pub struct ParameterMessage {
     /// The module addressed.
     pub module: u32,

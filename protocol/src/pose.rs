@@ -1,11 +1,12 @@
 //! Poses of bodies in the world frame, as the physics server reports them.
 
+#[cfg(feature = "bus")]
 use iceoryx2::prelude::ZeroCopySend;
 
 /// A rigid pose in the world frame (`z` up, the ground is the plane `z = 0`).
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
-#[type_name("yamor::Pose")]
+#[cfg_attr(feature = "bus", derive(ZeroCopySend), type_name("yamor::Pose"))]
 pub struct Pose {
     /// Position, m.
     pub position: [f64; 3],

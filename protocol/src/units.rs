@@ -60,3 +60,11 @@ pub const TICK: f64 = 0.01;
 
 /// Ticks per CPG period (2 s / 10 ms).
 pub const TICKS_PER_PERIOD: u64 = 200;
+
+/// `phi` wrapped into `[0, 2 pi)` rad.
+pub fn wrap_phase(phi: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let wrapped = phi.rem_euclid(tau);
+    // rem_euclid of a tiny negative number rounds to 2 pi itself.
+    if wrapped >= tau { 0.0 } else { wrapped }
+}

@@ -1,6 +1,7 @@
 //! Foreign and corrupt bus messages are rejected and counted, never used.
 
-use protocol::bus::{Answer, Bus, BusDomain, Header, PROTOCOL_VERSION, answer_kind};
+use protocol::Sender;
+use protocol::bus::{Answer, AnswerKind, Bus, BusDomain, Header, PROTOCOL_VERSION};
 use protocol::message::SetpointMessage;
 use std::time::{Duration, Instant};
 use yamor_tests::{Sandbox, leftovers, run_domain, text};
@@ -55,13 +56,13 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
     let until = Instant::now() + Duration::from_secs(2);
     while Instant::now() < until {
         for tick in 0..600 {
-            let mut wrong_version = Header::new(0, live.run_id, tick);
+            let mut wrong_version = Header::new(Sender::Module(0), live.run_id, tick);
             wrong_version.version = PROTOCOL_VERSION + 1;
-            let wrong_run = Header::new(1, live.run_id ^ 0x5a5a, tick);
+            let wrong_run = Header::new(Sender::Module(1), live.run_id ^ 0x5a5a, tick);
             for header in [wrong_version, wrong_run] {
                 let answer = Answer {
                     header,
-                    kind: answer_kind::SETPOINT,
+                    kind: AnswerKind::Setpoint.wire(),
                     incarnation: u64::from(std::process::id()),
                     setpoint: wild,
                 };
@@ -119,12 +120,14 @@ fn a_repeated_hello_of_a_participants_own_process_is_not_a_new_process() {
     let until = Instant::now() + Duration::from_secs(2);
     let mut sent = 0;
     while Instant::now() < until {
-        let hello = Answer {
-            header: Header::new(2, live.run_id, 0),
-            kind: answer_kind::HELLO,
-            incarnation: u64::from(module.pid),
-            setpoint: idle,
-        };
+        let hello = Answer::new(
+            Sender::Module(2),
+            live.run_id,
+            0,
+            AnswerKind::Hello,
+            u64::from(module.pid),
+            idle,
+        );
         if answers.send_copy(hello).is_ok() {
             sent += 1;
         }

@@ -1,6 +1,6 @@
 //! The animated GIF of a run: one frame per requested time, the camera following the root.
 
-use crate::error::ViewerError;
+use crate::error::{EncodeError, ViewerError};
 use crate::palette;
 use crate::raster::Canvas;
 use crate::recording::Recording;
@@ -65,17 +65,12 @@ pub struct GifWriter<W: Write> {
 
 impl<W: Write> GifWriter<W> {
     /// Starts a GIF of `width` x `height` px at `fps` frames per second.
-    pub fn new(out: W, width: u32, height: u32, fps: f64) -> Result<Self, String> {
-        let size = (
-            u16::try_from(width).map_err(|_| format!("width {width} px is too large for a GIF"))?,
-            u16::try_from(height)
-                .map_err(|_| format!("height {height} px is too large for a GIF"))?,
-        );
-        let mut encoder = gif::Encoder::new(out, size.0, size.1, &palette::palette_bytes())
-            .map_err(|e| e.to_string())?;
-        encoder
-            .set_repeat(gif::Repeat::Infinite)
-            .map_err(|e| e.to_string())?;
+    pub fn new(out: W, width: u32, height: u32, fps: f64) -> Result<Self, EncodeError> {
+        let side =
+            |what, px: u32| u16::try_from(px).map_err(|_| EncodeError::TooLarge { what, px });
+        let size = (side("width", width)?, side("height", height)?);
+        let mut encoder = gif::Encoder::new(out, size.0, size.1, &palette::palette_bytes())?;
+        encoder.set_repeat(gif::Repeat::Infinite)?;
         Ok(GifWriter {
             encoder,
             size,
@@ -85,16 +80,18 @@ impl<W: Write> GifWriter<W> {
     }
 
     /// Appends a frame of the GIF's size.
-    pub fn frame(&mut self, canvas: &Canvas) -> Result<(), String> {
-        if (canvas.width, canvas.height) != (u32::from(self.size.0), u32::from(self.size.1)) {
-            return Err("frames of different sizes".into());
+    pub fn frame(&mut self, canvas: &Canvas) -> Result<(), EncodeError> {
+        let expected = (u32::from(self.size.0), u32::from(self.size.1));
+        if (canvas.width, canvas.height) != expected {
+            return Err(EncodeError::FrameSize {
+                expected,
+                got: (canvas.width, canvas.height),
+            });
         }
         let mut frame =
             gif::Frame::from_indexed_pixels(self.size.0, self.size.1, canvas.pixels.clone(), None);
         frame.delay = self.delay;
-        self.encoder
-            .write_frame(&frame)
-            .map_err(|e| e.to_string())?;
+        self.encoder.write_frame(&frame)?;
         self.frames += 1;
         Ok(())
     }
@@ -105,17 +102,17 @@ impl<W: Write> GifWriter<W> {
     }
 
     /// Writes the GIF's trailer, flushes, and returns the frame count.
-    pub fn finish(self) -> Result<usize, String> {
-        let mut out = self.encoder.into_inner().map_err(|e| e.to_string())?;
-        out.flush().map_err(|e| e.to_string())?;
+    pub fn finish(self) -> Result<usize, EncodeError> {
+        let mut out = self.encoder.into_inner()?;
+        out.flush()?;
         Ok(self.frames)
     }
 }
 
 /// Writes frames as a looping GIF at `fps` frames per second.
-pub fn write_gif<W: Write>(out: W, frames: &[Canvas], fps: f64) -> Result<(), String> {
+pub fn write_gif<W: Write>(out: W, frames: &[Canvas], fps: f64) -> Result<(), EncodeError> {
     let Some(first) = frames.first() else {
-        return Err("no frames to write".into());
+        return Err(EncodeError::NoFrames);
     };
     let mut gif = GifWriter::new(out, first.width, first.height, fps)?;
     for canvas in frames {
@@ -133,7 +130,7 @@ pub fn render_gif<W: Write>(
     out: W,
     fps: f64,
     mut progress: impl FnMut(usize, usize),
-) -> Result<usize, String> {
+) -> Result<usize, EncodeError> {
     let base = fitted_camera(recording, view, 0);
     let mut gif = GifWriter::new(out, view.width, view.height, fps)?;
     for (k, &t) in times.iter().enumerate() {

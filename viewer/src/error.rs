@@ -26,3 +26,23 @@ impl ViewerError {
         }
     }
 }
+
+/// Encoding a picture (PNG, GIF) failed.
+#[derive(Debug, thiserror::Error)]
+pub enum EncodeError {
+    #[error("PNG encoding failed: {0}")]
+    Png(#[from] png::EncodingError),
+    #[error("GIF encoding failed: {0}")]
+    Gif(#[from] gif::EncodingError),
+    #[error("cannot write the picture: {0}")]
+    Io(#[from] std::io::Error),
+    #[error("a GIF's {what} of {px} px is too large (at most 65535 px)")]
+    TooLarge { what: &'static str, px: u32 },
+    #[error("GIF frames must all be {expected:?} px; this one is {got:?}")]
+    FrameSize {
+        expected: (u32, u32),
+        got: (u32, u32),
+    },
+    #[error("no frames to write")]
+    NoFrames,
+}

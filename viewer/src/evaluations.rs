@@ -1,6 +1,7 @@
 //! `evaluations.csv` of an optimising run (written by `master_node::setup::Records`), read back.
 
 use crate::error::ViewerError;
+use protocol::run_files::RunFile;
 use std::path::Path;
 
 /// One fitness evaluation of the online optimisation.
@@ -28,7 +29,7 @@ pub struct Evaluation {
 
 /// Reads `evaluations.csv` from a run directory; `Ok(None)` when the run did not optimise.
 pub fn load(run_dir: &Path) -> Result<Option<Vec<Evaluation>>, ViewerError> {
-    let path = run_dir.join("evaluations.csv");
+    let path = RunFile::Evaluations.path(run_dir);
     if !path.exists() {
         return Ok(None);
     }

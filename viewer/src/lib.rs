@@ -24,7 +24,7 @@ pub mod recording;
 pub mod render;
 pub mod strip;
 
-pub use error::ViewerError;
+pub use error::{EncodeError, ViewerError};
 pub use recording::{Frame, PartBox, Recording};
 pub use render::View;
 

@@ -14,6 +14,7 @@ use crate::error::ViewerError;
 use crate::evaluations::{self, Evaluation};
 use crate::palette::{OSCILLATING_RGB, RIGID_RGB};
 use crate::recording::{Recording, part_name};
+use protocol::run_files::RunFile;
 use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -47,11 +48,11 @@ pub fn export<W: Write + Seek>(run_dir: &Path, out: W) -> Result<ExportCounts, V
         problem: e.to_string(),
     };
     let recording = Recording::load(run_dir)?;
-    let telemetry_path = run_dir.join("telemetry.csv");
+    let telemetry_path = RunFile::Telemetry.path(run_dir);
     let telemetry = std::fs::read_to_string(&telemetry_path)
         .map_err(|e| ViewerError::io(&telemetry_path, e))?;
     let evaluations = evaluations::load(run_dir)?;
-    let faults_path = run_dir.join("faults.csv");
+    let faults_path = RunFile::Faults.path(run_dir);
     let faults = match std::fs::read_to_string(&faults_path) {
         Ok(text) => Some(text),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,

@@ -5,6 +5,7 @@ use crate::error::ViewerError;
 use protocol::Robot;
 use protocol::geometry::{self, Part};
 use protocol::pose::Pose;
+use protocol::run_files::RunFile;
 use std::path::Path;
 
 /// One drawable part: a box of a module's body or lever.
@@ -72,12 +73,12 @@ pub fn part_name(part: Part) -> &'static str {
 impl Recording {
     /// Reads `robot.toml` and `poses.csv` of a run directory.
     pub fn load(run_dir: &Path) -> Result<Recording, ViewerError> {
-        let robot_path = run_dir.join("robot.toml");
+        let robot_path = RunFile::Robot.path(run_dir);
         let robot = Robot::load(&robot_path).map_err(|e| ViewerError::File {
             path: robot_path.clone(),
             problem: e.to_string(),
         })?;
-        let path = run_dir.join("poses.csv");
+        let path = RunFile::Poses.path(run_dir);
         let text = std::fs::read_to_string(&path).map_err(|e| ViewerError::File {
             path: path.clone(),
             problem: format!("{e} (runs record poses since the pose_rate scenario field)"),

@@ -3,7 +3,7 @@
 //! distance scale; rigid modules dark, oscillating ones light.
 
 use crate::animation::render_times;
-use crate::error::ViewerError;
+use crate::error::{EncodeError, ViewerError};
 use crate::palette;
 use crate::raster::Canvas;
 use crate::recording::Recording;
@@ -48,14 +48,12 @@ pub fn render_strip(recording: &Recording, view: &View, times: &[f64]) -> Canvas
 }
 
 /// Writes a canvas as an indexed-colour PNG.
-pub fn write_png<W: Write>(out: W, canvas: &Canvas) -> Result<(), String> {
+pub fn write_png<W: Write>(out: W, canvas: &Canvas) -> Result<(), EncodeError> {
     let mut encoder = png::Encoder::new(out, canvas.width, canvas.height);
     encoder.set_color(png::ColorType::Indexed);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_palette(palette::palette_bytes());
-    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-    writer
-        .write_image_data(&canvas.pixels)
-        .map_err(|e| e.to_string())?;
-    writer.finish().map_err(|e| e.to_string())
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(&canvas.pixels)?;
+    Ok(writer.finish()?)
 }

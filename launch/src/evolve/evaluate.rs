@@ -2,7 +2,7 @@
 
 use super::spec::EvolveSpec;
 use crate::simulation::{SimConfig, Simulation};
-use master_node::evolve::Genome;
+use coevolution::Genome;
 use physics_server::{RobotWorld, WorldConfig};
 use protocol::Robot;
 use protocol::units::TICK;

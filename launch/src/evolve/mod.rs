@@ -1,6 +1,6 @@
 //! `yamor evolve`: offline co-evolution of configuration and control (paper Section IV).
 //!
-//! The genetic algorithm is `master_node::evolve`; this module evaluates its genomes by simulating
+//! The genetic algorithm is `evolve`; this module evaluates its genomes by simulating
 //! them in process ([`evaluate`]), in parallel on every core, and keeps the records of a run in
 //! its directory, with a checkpoint after every generation ([`run`]). [`spec`] is the spec file;
 //! [`generation`]: one generation's evaluations as an executor's work (threads or Slurm arrays).

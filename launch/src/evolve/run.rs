@@ -20,7 +20,7 @@ use super::spec::EvolveSpec;
 use crate::executor::{Executor, ExecutorError};
 use crate::plot::{Plot, PlotError, Series};
 use indicatif::ProgressBar;
-use master_node::evolve::{Evolution, EvolutionAsk, EvolutionTellError, GenerationStats, Genome};
+use coevolution::{Evolution, EvolutionAsk, EvolutionTellError, GenerationStats, Genome};
 use protocol::Robot;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -55,7 +55,7 @@ pub enum EvolveError {
     )]
     SpecChanged { spec: PathBuf, dir: PathBuf },
     #[error("{0}")]
-    Config(#[from] master_node::evolve::ConfigError),
+    Config(#[from] coevolution::ConfigError),
     #[error(transparent)]
     Tell(#[from] EvolutionTellError),
     #[error(transparent)]

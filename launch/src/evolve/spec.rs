@@ -1,7 +1,7 @@
 //! The spec file of `yamor evolve` (TOML).
 //!
 //! ```toml
-//! [evolution]            # master_node::evolve::EvolutionConfig
+//! [evolution]            # coevolution::EvolutionConfig
 //! population = 12
 //! generations = 8
 //! seed = 1
@@ -23,7 +23,7 @@
 //! ```
 
 use crate::executor::{ExecutorError, ExecutorKind, SlurmOptions};
-use master_node::evolve::{ConfigError, EvolutionConfig};
+use coevolution::{ConfigError, EvolutionConfig};
 use physics_server::WorldConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

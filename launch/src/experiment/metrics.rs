@@ -1,6 +1,6 @@
 //! What one run of a sweep measures, from its telemetry rows.
 //!
-//! Phase convention (DESIGN.md, `module_node::Oscillator::phase`): theta = atan2(x, v), and a
+//! Phase convention (docs/model.md "The CPG", `module_node::Oscillator::phase`): theta = atan2(x, v), and a
 //! child locked to its parent lags it by phi: theta_parent - theta_child = phi. The phase-lock
 //! error of a child at a tick is that difference minus phi, wrapped to (-pi, pi], in rad.
 

@@ -156,7 +156,7 @@ pub fn write_plots(sweep: &Sweep, results: &[CellResult], dir: &Path) -> Result<
             let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
             draw(&root, sweep, results, metric).map_err(error(&png))?;
         }
-        write_rgb_png(&png, &pixels, size).map_err(error(&png))?;
+        write_rgb_png(&png, &pixels, size).map_err(|e| error(&png)(e.to_string()))?;
     }
     Ok(())
 }

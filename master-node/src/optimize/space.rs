@@ -303,9 +303,4 @@ fn normalise(kind: GeneKind, value: f64) -> f64 {
     }
 }
 
-/// `phi` wrapped into `[0, 2 pi)` rad.
-pub fn wrap_phase(phi: f64) -> f64 {
-    let wrapped = phi.rem_euclid(TAU);
-    // rem_euclid of a tiny negative number rounds to 2 pi itself.
-    if wrapped >= TAU { 0.0 } else { wrapped }
-}
+pub use protocol::units::wrap_phase;

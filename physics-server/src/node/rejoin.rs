@@ -3,25 +3,13 @@
 //! after its death), so that every rejoin happens at its tick in both runners
 //! (docs/model.md, "Faults").
 
-use super::{Counters, Roll, drain};
-use protocol::bus::{AnswerListener, AnswerSubscriber, answer_kind};
-use protocol::scenario::Scenario;
+use super::drain;
+use crate::barrier::Barrier;
+use protocol::bus::{AnswerListener, AnswerSubscriber};
+use protocol::names::Sender;
 use protocol::signals::stop_requested;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
-
-/// Whether the clock waits for module `i`'s new process before tick `k`: the tick before its
-/// restart, so that during that tick the master hands it the latest vector and topology and its
-/// live ancestors send it their states, as the in-process runner gives them at the restart
-/// (or at the restart tick itself when it follows the death at once: no new process can be
-/// there before).
-pub(super) fn hello_due(scenario: &Scenario, i: usize, k: u64) -> bool {
-    match (scenario.faults.death(i), scenario.faults.restart(i)) {
-        (Some(d), Some(r)) if r >= d + 2 => k + 1 == r,
-        (_, Some(r)) => k == r,
-        _ => false,
-    }
-}
 
 /// Before a tick: waiting for the hello of new processes (restarted modules, the master).
 pub(super) struct HelloWait<'a> {
@@ -31,39 +19,28 @@ pub(super) struct HelloWait<'a> {
 }
 
 impl HelloWait<'_> {
-    /// Waits until every slot in `expected` has `greeted`, noting every hello of a new process
-    /// drained (and its incarnation in `incarnations`; a repeated hello of a known process is
-    /// none); gives up (with a warning) at `until` or on a stop request. Answers that are not
-    /// hellos are late: no tick is open.
+    /// Waits until every participant in `expected` has said hello as a new process (the
+    /// barrier notes each; answers that are not hellos are late: no tick is open); gives up
+    /// (with a warning) at `until` or on a stop request.
     pub fn wait(
         &self,
-        roll: &Roll,
+        barrier: &mut Barrier,
         (answers, listener): (&AnswerSubscriber, &AnswerListener),
-        expected: &[usize],
-        (greeted, incarnations): (&mut [bool], &mut [u64]),
-        counters: &mut Counters,
+        expected: &[Sender],
+        rejected: &mut u64,
     ) {
-        let mut late = 0;
         loop {
-            drain(answers, self.run_id, counters, |a| {
-                match (a.kind, roll.slot(a.header.sender)) {
-                    (answer_kind::HELLO, Some(slot)) => {
-                        if incarnations[slot] != a.incarnation {
-                            incarnations[slot] = a.incarnation;
-                            greeted[slot] = true;
-                        }
-                    }
-                    _ => late += 1,
-                }
+            drain(answers, self.run_id, rejected, |a| {
+                barrier.hello_between_ticks(a)
             });
-            if expected.iter().all(|&i| greeted[i]) {
+            if expected.iter().all(|&s| barrier.greeted(s)) {
                 break;
             }
             if Instant::now() >= self.until || stop_requested(self.stop) {
                 let missing: Vec<String> = expected
                     .iter()
-                    .filter(|&&i| !greeted[i])
-                    .map(|&i| roll.name(roll.sender(i)))
+                    .filter(|&&s| !barrier.greeted(s))
+                    .map(|s| s.process().to_string())
                     .collect();
                 tracing::warn!(
                     ?missing,
@@ -73,6 +50,5 @@ impl HelloWait<'_> {
             }
             let _ = listener.timed_wait(|_| {}, Duration::from_millis(5));
         }
-        counters.late += late;
     }
 }

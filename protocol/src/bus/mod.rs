@@ -22,8 +22,8 @@ mod services;
 pub use domain::{BusDomain, SHM_DIR};
 pub use participant::{Participant, TickError};
 pub use payload::{
-    Answer, Header, PROTOCOL_VERSION, Rejected, SENDER_MASTER, SENDER_SERVER, StateEnvelope,
-    TickMessage, TopologyMessage, answer_kind,
+    Answer, AnswerKind, Header, PROTOCOL_VERSION, Received, Rejected, StateEnvelope, TickFlag,
+    TickMessage, TopologyMessage,
 };
 pub use services::{
     AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError, ListedNode,

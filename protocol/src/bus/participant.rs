@@ -1,16 +1,17 @@
 //! A module's or the master's side of the tick barrier.
 
-use super::payload::{Answer, Header, Rejected, SENDER_SERVER, TickMessage, answer_kind};
+use super::payload::{Answer, AnswerKind, Rejected, TickFlag, TickMessage};
 use super::services::{
     AnswerNotifier, AnswerPublisher, Bus, BusError, TickListener, TickSubscriber,
 };
 use crate::message::{SetpointMessage, Tick};
+use crate::names::Sender;
 use crate::signals::stop_requested;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 /// Waiting for a tick failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum TickError {
     #[error(transparent)]
     Bus(#[from] BusError),
@@ -21,7 +22,7 @@ pub enum TickError {
 /// The ports and state every participant (module or master) needs to take part in the barrier:
 /// say hello until the first tick, block on the tick event, answer each tick.
 pub struct Participant {
-    sender: u32,
+    sender: Sender,
     run_id: u64,
     ticks: TickSubscriber,
     listener: TickListener,
@@ -45,7 +46,12 @@ const IDLE: SetpointMessage = SetpointMessage {
 
 impl Participant {
     /// Joins the barrier as `sender` of run `run_id`; gives up after `silence` without a tick.
-    pub fn new(bus: &Bus, sender: u32, run_id: u64, silence: Duration) -> Result<Self, BusError> {
+    pub fn new(
+        bus: &Bus,
+        sender: Sender,
+        run_id: u64,
+        silence: Duration,
+    ) -> Result<Self, BusError> {
         let (ticks, listener, answers, notifier) = bus.participant_ports()?;
         Ok(Participant {
             sender,
@@ -74,27 +80,24 @@ impl Participant {
                 return Ok(None);
             }
             if !self.started {
-                self.answer(0, answer_kind::HELLO, IDLE)?;
+                self.answer(0, AnswerKind::Hello, IDLE)?;
             }
             let wait = Duration::from_millis(if self.started { 500 } else { 50 });
             let _ = self.listener.timed_wait(|_| {}, wait);
             let mut newest = None;
             while let Ok(Some(sample)) = self.ticks.receive() {
                 let tick = *sample.payload();
-                match tick.header.check(self.run_id) {
-                    Ok(()) if tick.header.sender == SENDER_SERVER => newest = Some(tick),
-                    Ok(()) => self.reject(Rejected::Sender {
-                        got: tick.header.sender,
-                        expected: SENDER_SERVER,
-                    }),
+                let checked = tick.header.check_from(self.run_id, Sender::Server);
+                match checked.and_then(|()| tick.flag()) {
+                    Ok(flag) => newest = Some((tick, flag)),
                     Err(why) => self.reject(why),
                 }
             }
             match newest {
-                Some(tick) => {
+                Some((tick, flag)) => {
                     self.started = true;
                     self.last_tick_at = Instant::now();
-                    return Ok((tick.stop == 0).then_some(tick));
+                    return Ok((flag == TickFlag::RunOn).then_some(tick));
                 }
                 None if self.started && self.last_tick_at.elapsed() > self.silence => {
                     return Err(TickError::ServerSilent(self.silence));
@@ -105,21 +108,19 @@ impl Participant {
     }
 
     /// Answers tick `tick` and wakes the server.
-    pub fn answer(&self, tick: Tick, kind: u32, setpoint: SetpointMessage) -> Result<(), BusError> {
-        let send = |e: String| BusError::Send {
-            service: super::services::ANSWER.into(),
-            message: e,
-        };
-        let answer = Answer {
-            header: Header::new(self.sender, self.run_id, tick),
-            kind,
-            incarnation: u64::from(std::process::id()),
-            setpoint,
-        };
-        self.answers
-            .send_copy(answer)
-            .map_err(|e| send(format!("{e:?}")))?;
-        self.notifier.notify().map_err(|e| send(format!("{e:?}")))?;
+    pub fn answer(
+        &self,
+        tick: Tick,
+        kind: AnswerKind,
+        setpoint: SetpointMessage,
+    ) -> Result<(), BusError> {
+        let send = BusError::send(super::services::ANSWER);
+        let incarnation = u64::from(std::process::id());
+        let answer = Answer::new(self.sender, self.run_id, tick, kind, incarnation, setpoint);
+        self.answers.send_copy(answer).map_err(&send)?;
+        self.notifier
+            .notify()
+            .map_err(|e| BusError::send(super::services::ANSWER)(e))?;
         Ok(())
     }
 
@@ -127,9 +128,9 @@ impl Participant {
     /// end the run after this tick.
     pub fn acknowledge(&self, tick: Tick, stop: bool) -> Result<(), BusError> {
         let kind = if stop {
-            answer_kind::ACK_STOP
+            AnswerKind::AckStop
         } else {
-            answer_kind::ACK
+            AnswerKind::Ack
         };
         self.answer(tick, kind, IDLE)
     }

@@ -3,6 +3,7 @@
 use super::BusDomain;
 use super::payload::{Answer, Header, StateEnvelope, TickMessage, TopologyMessage};
 use crate::message::ParameterMessage;
+use crate::names::ProcessName;
 use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -41,28 +42,71 @@ pub type ParameterPublisher = Publisher<ipc::Service, [u8], Header>;
 pub type ParameterSubscriber = Subscriber<ipc::Service, [u8], Header>;
 
 /// Opening or using the bus failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum BusError {
-    #[error("bus domain: {0}")]
-    Domain(String),
-    #[error("cannot create the iceoryx2 node '{node}': {message}")]
-    Node { node: String, message: String },
-    #[error("cannot open service '{service}': {message}")]
-    Open { service: String, message: String },
-    #[error("cannot create a port on '{service}': {message}")]
-    Port { service: String, message: String },
-    #[error("cannot send on '{service}': {message}")]
-    Send { service: String, message: String },
+    #[error("bus domain: {what}: {source}")]
+    Domain {
+        what: String,
+        #[source]
+        source: Cause,
+    },
+    #[error("cannot create the iceoryx2 node '{node}': {source}")]
+    Node {
+        node: String,
+        #[source]
+        source: Cause,
+    },
+    #[error("cannot open service '{service}': {source}")]
+    Open {
+        service: String,
+        #[source]
+        source: Cause,
+    },
+    #[error("cannot create a port on '{service}': {source}")]
+    Port {
+        service: String,
+        #[source]
+        source: Cause,
+    },
+    #[error("cannot send on '{service}': {source}")]
+    Send {
+        service: String,
+        #[source]
+        source: Cause,
+    },
+}
+
+/// The error iceoryx2 (or the encoder) gave, kept whole as a [`BusError`]'s source (shared, so
+/// that the error stays `Clone`).
+pub type Cause = std::sync::Arc<dyn std::error::Error + Send + Sync + 'static>;
+
+impl BusError {
+    /// Sending on `service` failed: maps iceoryx2's error.
+    pub fn send<E: std::error::Error + Send + Sync + 'static>(
+        service: &str,
+    ) -> impl Fn(E) -> BusError + '_ {
+        move |e| BusError::Send {
+            service: service.to_string(),
+            source: std::sync::Arc::new(e),
+        }
+    }
+
+    fn domain<E: std::error::Error + Send + Sync + 'static>(what: String, e: E) -> BusError {
+        BusError::Domain {
+            what,
+            source: std::sync::Arc::new(e),
+        }
+    }
 }
 
 /// The iceoryx2 configuration of `domain`: its prefix and root.
 fn domain_config(domain: &BusDomain) -> Result<Config, BusError> {
     let mut config = Config::default();
     config.global.prefix = FileName::new(domain.prefix.as_bytes())
-        .map_err(|e| BusError::Domain(format!("prefix '{}': {e:?}", domain.prefix)))?;
+        .map_err(|e| BusError::domain(format!("prefix '{}'", domain.prefix), e))?;
     let root = domain.root.to_string_lossy();
-    let root = Path::new(root.as_bytes())
-        .map_err(|e| BusError::Domain(format!("root '{root}': {e:?}")))?;
+    let root =
+        Path::new(root.as_bytes()).map_err(|e| BusError::domain(format!("root '{root}'"), e))?;
     config.global.set_root_path(&root);
     Ok(config)
 }
@@ -130,7 +174,7 @@ fn list_nodes_in(config: &Config, remove_dead: bool) -> Result<Vec<ListedNode>, 
         nodes.push(listed);
         CallbackProgression::Continue
     })
-    .map_err(|e| BusError::Domain(format!("cannot list the nodes: {e:?}")))?;
+    .map_err(|e| BusError::domain("cannot list the nodes".into(), e))?;
     Ok(nodes)
 }
 
@@ -173,14 +217,23 @@ pub struct Bus {
     modules: usize,
 }
 
-fn err(service: &str) -> impl Fn(String) -> BusError + '_ {
-    move |message| BusError::Open {
+fn err<E: std::error::Error + Send + Sync + 'static>(service: &str) -> impl Fn(E) -> BusError + '_ {
+    move |e| BusError::Open {
         service: service.to_string(),
-        message,
+        source: std::sync::Arc::new(e),
     }
 }
 
 impl Bus {
+    /// Joins the domain as the run's process `process` (its node carries the process's name).
+    pub fn open_as(
+        process: ProcessName,
+        domain: &BusDomain,
+        modules: usize,
+    ) -> Result<Bus, BusError> {
+        Bus::open(&process.to_string(), domain, modules)
+    }
+
     /// Creates this process's node `name` in `domain`, for a robot of `modules` modules.
     ///
     /// It leaves dead nodes alone: only the physics server removes them (in
@@ -192,7 +245,7 @@ impl Bus {
         let config = domain_config(domain)?;
         let node_name = NodeName::new(name).map_err(|e| BusError::Node {
             node: name.to_string(),
-            message: format!("{e:?}"),
+            source: std::sync::Arc::new(e),
         })?;
         let node = NodeBuilder::new()
             .name(&node_name)
@@ -201,7 +254,7 @@ impl Bus {
             .create::<ipc::Service>()
             .map_err(|e| BusError::Node {
                 node: name.to_string(),
-                message: format!("{e:?}"),
+                source: std::sync::Arc::new(e),
             })?;
         private_shm(domain);
         Ok(Bus { node, modules })
@@ -219,7 +272,7 @@ impl Bus {
     }
 
     fn service_name(name: &str) -> Result<ServiceName, BusError> {
-        ServiceName::new(name).map_err(|e| err(name)(format!("{e:?}")))
+        ServiceName::new(name).map_err(err(name))
     }
 
     fn pub_sub<T: std::fmt::Debug + ZeroCopySend + Copy + 'static>(
@@ -242,7 +295,7 @@ impl Bus {
             .subscriber_max_buffer_size(buffer)
             .history_size(history)
             .open_or_create()
-            .map_err(|e| err(name)(format!("{e:?}")))
+            .map_err(err(name))
     }
 
     fn event(
@@ -258,7 +311,7 @@ impl Bus {
             .max_listeners(listeners)
             .max_nodes(self.max_nodes())
             .open_or_create()
-            .map_err(|e| err(name)(format!("{e:?}")))
+            .map_err(err(name))
     }
 
     fn tick_service(
@@ -416,7 +469,7 @@ impl Bus {
             .subscriber_max_buffer_size(8)
             .history_size(1)
             .open_or_create()
-            .map_err(|e| err(TOPOLOGY)(format!("{e:?}")))
+            .map_err(err(TOPOLOGY))
     }
 
     /// The master's topology publisher.
@@ -451,7 +504,7 @@ impl Bus {
             .subscriber_max_buffer_size(8)
             .history_size(1)
             .open_or_create()
-            .map_err(|e| err(PARAMETERS)(format!("{e:?}")))
+            .map_err(err(PARAMETERS))
     }
 
     /// The master's parameter publisher.
@@ -480,22 +533,20 @@ pub fn reach_new_subscribers(
     parameters: &ParameterPublisher,
     topology: &TopologyPublisher,
 ) -> Result<(), BusError> {
-    let fail = |service: &str, e: String| BusError::Send {
-        service: service.to_string(),
-        message: e,
-    };
     parameters
         .update_connections()
-        .map_err(|e| fail(PARAMETERS, format!("{e:?}")))?;
+        .map_err(BusError::send(PARAMETERS))?;
     topology
         .update_connections()
-        .map_err(|e| fail(TOPOLOGY, format!("{e:?}")))
+        .map_err(BusError::send(TOPOLOGY))
 }
 
-fn port<E: std::fmt::Debug>(service: &str) -> impl Fn(E) -> BusError + '_ {
+fn port<E: std::error::Error + Send + Sync + 'static>(
+    service: &str,
+) -> impl Fn(E) -> BusError + '_ {
     move |e| BusError::Port {
         service: service.to_string(),
-        message: format!("{e:?}"),
+        source: std::sync::Arc::new(e),
     }
 }
 
@@ -515,10 +566,7 @@ pub fn state_service(module: usize) -> String {
 
 /// Encodes a parameter vector with its sequence number for the parameter service.
 pub fn encode_parameters(seq: u64, parameters: &[ParameterMessage]) -> Result<Vec<u8>, BusError> {
-    postcard::to_allocvec(&(seq, parameters)).map_err(|e| BusError::Send {
-        service: PARAMETERS.into(),
-        message: e.to_string(),
-    })
+    postcard::to_allocvec(&(seq, parameters)).map_err(BusError::send(PARAMETERS))
 }
 
 /// Decodes a parameter vector and its sequence number; `None` when the bytes are not one.

@@ -1,7 +1,7 @@
 //! Which [`LinkSpec`] every directed link of a run has, and each link's seeded generator.
 
 use super::{Link, LinkSpec, link_seed};
-use crate::bus::SENDER_MASTER;
+use crate::names::Sender;
 use crate::robot::ModuleIndex;
 use std::collections::BTreeMap;
 
@@ -19,7 +19,7 @@ impl Endpoint {
     pub fn id(self) -> u32 {
         match self {
             Endpoint::Module(i) => i as u32,
-            Endpoint::Master => SENDER_MASTER,
+            Endpoint::Master => Sender::Master.wire(),
         }
     }
 }

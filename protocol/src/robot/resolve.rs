@@ -70,11 +70,7 @@ fn check_fields(m: &ModuleSpec) -> Result<(), K> {
 /// and the master end of a `[[link.override]]`), `physics-server`, and `module-<n>` (the process
 /// of module n in `yamor kill` / `yamor restart`). No module may be called so.
 pub fn is_reserved_name(name: &str) -> bool {
-    name == "master"
-        || name == "physics-server"
-        || name
-            .strip_prefix("module-")
-            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+    crate::names::ProcessName::parse(name).is_some()
 }
 
 fn check_id(module: &str, id: &str, name: &'static str) -> Result<(), K> {

@@ -7,6 +7,7 @@ use super::run::RunOutcome;
 use super::spec::Row;
 use super::table::{QUANTITIES, Stat, runs_of, stat};
 use crate::plot::{Plot, Series};
+use protocol::run_files::RunFile;
 use protocol::units::TICK;
 use std::io::BufRead;
 use std::path::Path;
@@ -192,7 +193,7 @@ const OFFSET: f64 = 2.0;
 /// Fig. 4: the oscillators' x over the first `window` s of `run`'s `telemetry.csv`, one line per
 /// module offset by [`OFFSET`] downwards, and a grey vertical at every gait sent in the window.
 pub fn fig4(run: &RunOutcome, window: f64) -> Result<Plot, Table2Error> {
-    let path = run.dir.join("telemetry.csv");
+    let path = RunFile::Telemetry.path(&run.dir);
     let error = |message: String| Table2Error::Read {
         file: path.clone(),
         message,

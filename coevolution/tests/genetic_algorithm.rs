@@ -1,7 +1,7 @@
 //! The genetic algorithm: its operators keep genomes valid, the symmetric mapping mirrors limbs,
 //! selection and replacement do what they say, and a checkpoint resumes bit-identically.
 
-use master_node::evolve::{
+use coevolution::{
     Crossover, Evolution, EvolutionAsk, EvolutionConfig, EvolutionTellError, Genome, Limits,
     Mutation, Selection, any_assembly, degrees_of_freedom, elites, is_valid, normalise,
 };

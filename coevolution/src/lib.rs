@@ -11,7 +11,7 @@
 //!   and elitist replacement ([`elites`]).
 //! - [`Evolution`]: the generations as an ask/tell state machine, serialisable for checkpoints.
 //!
-//! Like [`crate::optimize`], nothing here does I/O or runs a simulation: the caller evaluates the
+//! Like `master_node::optimize`, nothing here does I/O or runs a simulation: the caller evaluates the
 //! genomes (`yamor evolve` simulates each one) and tells their fitnesses.
 
 mod config;

@@ -10,7 +10,7 @@
 
 use super::config::Limits;
 use super::genome::{Genome, degrees_of_freedom};
-use crate::optimize::{MIN_ENERGY, wrap_phase};
+use protocol::units::{MIN_ENERGY, wrap_phase};
 use protocol::Robot;
 use protocol::geometry::Face;
 use protocol::units::MAX_ENERGY;

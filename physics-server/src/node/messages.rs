@@ -1,0 +1,79 @@
+//! The tick messages the server publishes, and what a barrier event does to the world.
+
+use crate::barrier::BarrierEvent;
+use crate::core::ServerCore;
+use crate::faults::FaultEvent;
+use protocol::bus::{BusError, Header, TickFlag, TickMessage, TickNotifier, TickPublisher};
+use protocol::fault::DeadServo;
+use protocol::message::Tick;
+use protocol::names::Sender;
+use protocol::robot::MAX_MODULES;
+
+/// Begins the core's next tick and returns its message: the state at its start, the failed set
+/// before it, and the acknowledgements the modules gave in the last tick.
+pub(super) fn tick_message(core: &mut ServerCore, run_id: u64) -> TickMessage {
+    let k = core.tick();
+    let failed = core.failed().0;
+    let row = core.begin_tick();
+    let modules = row.angles.len();
+    let mut message = TickMessage {
+        header: Header::new(Sender::Server, run_id, k),
+        stop: TickFlag::RunOn.wire(),
+        modules: modules as u32,
+        root: row.root,
+        angles: [0.0; MAX_MODULES],
+        failed,
+        acks: [0; MAX_MODULES],
+    };
+    message.angles[..modules].copy_from_slice(&row.angles);
+    message.acks[..modules].copy_from_slice(core.acks());
+    message
+}
+
+/// The message that ends the run after `ran` ticks.
+pub(super) fn stop_message(core: &ServerCore, run_id: u64, ran: Tick) -> TickMessage {
+    TickMessage {
+        header: Header::new(Sender::Server, run_id, ran),
+        stop: TickFlag::Stop.wire(),
+        modules: core.row().angles.len() as u32,
+        root: core.world().root_pose(),
+        angles: [0.0; MAX_MODULES],
+        failed: core.failed().0,
+        acks: [0; MAX_MODULES],
+    }
+}
+
+/// Carries out a barrier event: a failed module's servo takes the dead-servo `policy`, a module
+/// back is revived. Returns the event to record.
+pub(super) fn carry_out(core: &mut ServerCore, event: BarrierEvent, policy: DeadServo) -> FaultEvent {
+    match event {
+        BarrierEvent::Failed {
+            who: Sender::Module(i),
+            how,
+        } => {
+            core.fail(i, policy);
+            FaultEvent::ModuleFailed { module: i, how }
+        }
+        BarrierEvent::Failed { how, .. } => FaultEvent::MasterGone { how },
+        BarrierEvent::Rejoined {
+            who: Sender::Module(i),
+        } => {
+            core.revive(i);
+            FaultEvent::ModuleRejoined { module: i }
+        }
+        BarrierEvent::Rejoined { .. } => FaultEvent::MasterBack,
+    }
+}
+
+/// Publishes a tick message and wakes its receivers.
+pub(super) fn publish_tick(
+    publisher: &TickPublisher,
+    notifier: &TickNotifier,
+    message: TickMessage,
+) -> Result<(), BusError> {
+    publisher
+        .send_copy(message)
+        .map_err(BusError::send("yamor/tick"))?;
+    notifier.notify().map_err(BusError::send("yamor/tick"))?;
+    Ok(())
+}
