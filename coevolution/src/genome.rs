@@ -7,9 +7,9 @@
 //! protocol [`RobotFile`] whose `mirror` sections apply the symmetric mapping of
 //! `protocol::robot`; [`Genome::to_robot`] resolves that file into the phenotype.
 
-use protocol::units::wrap_phase;
 use protocol::geometry::{Face, QuarterTurn};
 use protocol::robot::{MirrorSpec, ModuleSpec, RobotError, RobotFile};
+use protocol::units::wrap_phase;
 use protocol::{Robot, Role};
 use serde::{Deserialize, Serialize};
 

@@ -10,10 +10,10 @@
 
 use super::config::Limits;
 use super::genome::{Genome, degrees_of_freedom};
-use protocol::units::{MIN_ENERGY, wrap_phase};
 use protocol::Robot;
 use protocol::geometry::Face;
 use protocol::units::MAX_ENERGY;
+use protocol::units::{MIN_ENERGY, wrap_phase};
 use std::collections::BTreeSet;
 
 /// Tries of an operator before it gives up and keeps the parent.

@@ -1,11 +1,11 @@
 //! `yamor evolve`: a short evolution improves, a resumed run equals an uninterrupted one, every
 //! genome can be built by the physics, and the records are usable by the other commands.
 
+use coevolution::{EvolutionConfig, Limits, Mutation};
 use indicatif::ProgressBar;
 use launch::evolve::{
     EvolveOptions, EvolveSpec, Physics, can_assemble, evaluate_all, forward_speed, run_evolution,
 };
-use coevolution::{EvolutionConfig, Limits, Mutation};
 use physics_server::RobotWorld;
 use protocol::Robot;
 use protocol::scenario::Scenario;

@@ -62,7 +62,9 @@ pub fn master_for(scenario: &Scenario) -> Result<MasterLogic, OptimizerSetupErro
     if scenario.file.optimizer.is_some() {
         return optimizing_master(scenario);
     }
-    Ok(MasterLogic::Scripted(Master::new(scripted_changes(scenario))))
+    Ok(MasterLogic::Scripted(Master::new(scripted_changes(
+        scenario,
+    ))))
 }
 
 /// The scenario's scripted parameter changes (its `[[change]]` sections), at their ticks.

@@ -117,7 +117,10 @@ impl CpgNetwork {
         self.latest_vector = Some((sent, seq, vector.to_vec()));
         for (i, inbox) in self.inboxes.iter_mut().enumerate() {
             if !self.dead[i] {
-                inbox.master(sent, MasterMessage::for_module(i, seq, vector.iter().copied()));
+                inbox.master(
+                    sent,
+                    MasterMessage::for_module(i, seq, vector.iter().copied()),
+                );
             }
         }
     }
@@ -176,7 +179,10 @@ impl CpgNetwork {
             }
         }
         if let Some((sent, seq, vector)) = &self.latest_vector {
-            history.keep_vector(*sent, MasterMessage::for_module(module, *seq, vector.iter().copied()));
+            history.keep_vector(
+                *sent,
+                MasterMessage::for_module(module, *seq, vector.iter().copied()),
+            );
         }
         self.inboxes[module] = history.fresh_inbox(&self.robot, module, &self.links, failed);
     }

@@ -176,7 +176,11 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             break;
         }
     }
-    publish_tick(&tick_pub, &tick_notify, stop_message(&core, options.run_id, ran))?;
+    publish_tick(
+        &tick_pub,
+        &tick_notify,
+        stop_message(&core, options.run_id, ran),
+    )?;
     records.finish()?;
     let end = core.world().root_pose().position;
     let mut summary = Summary::new(

@@ -7,8 +7,8 @@
 use super::evaluate::fitness;
 use super::spec::EvolveSpec;
 use crate::executor::{DEFAULT_GENOMES_PER_TASK, Executor, ExecutorError, TaskResult, Work};
-use indicatif::ProgressBar;
 use coevolution::Genome;
+use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};

@@ -45,7 +45,11 @@ pub(super) fn stop_message(core: &ServerCore, run_id: u64, ran: Tick) -> TickMes
 
 /// Carries out a barrier event: a failed module's servo takes the dead-servo `policy`, a module
 /// back is revived. Returns the event to record.
-pub(super) fn carry_out(core: &mut ServerCore, event: BarrierEvent, policy: DeadServo) -> FaultEvent {
+pub(super) fn carry_out(
+    core: &mut ServerCore,
+    event: BarrierEvent,
+    policy: DeadServo,
+) -> FaultEvent {
     match event {
         BarrierEvent::Failed {
             who: Sender::Module(i),
