@@ -155,7 +155,17 @@ fn a_dead_participant_ends_the_wait_fails_in_its_tick_and_a_new_process_rejoins(
     b.hello_between_ticks(&answer(Sender::Module(1), 0, AnswerKind::Hello, 555));
     assert!(b.greeted(Sender::Module(1)));
     b.restart_due(1);
-    let events = tick(&mut b, 2, &ALL);
+    b.open(2);
+    for s in ALL {
+        let kind = if s == Sender::Master {
+            AnswerKind::Ack
+        } else {
+            AnswerKind::Setpoint
+        };
+        b.answer(&answer(s, 2, kind, 0));
+    }
+    // The server still holds it failed (its servo follows the dead-servo policy) until now.
+    let events = b.close(&[], |i| i == 1, true);
     assert_eq!(
         events,
         vec![BarrierEvent::Rejoined {
