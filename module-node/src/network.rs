@@ -41,14 +41,7 @@ pub struct CpgNetwork {
 
 /// What a dead module "sends": nothing the server applies.
 const SILENT: Outbound = Outbound {
-    setpoint: SetpointMessage {
-        target: 0.0,
-        rate: 0.0,
-        x: 0.0,
-        v: 0.0,
-        parent_age: u32::MAX,
-        master_seq: 0,
-    },
+    setpoint: SetpointMessage::IDLE,
     state: None,
 };
 

@@ -55,6 +55,19 @@ pub struct SetpointMessage {
     pub master_seq: u64,
 }
 
+impl SetpointMessage {
+    /// An answer that carries no setpoint (a hello, the master's ack, a dead module's silence):
+    /// nothing the physics server applies.
+    pub const IDLE: SetpointMessage = SetpointMessage {
+        target: 0.0,
+        rate: 0.0,
+        x: 0.0,
+        v: 0.0,
+        parent_age: u32::MAX,
+        master_seq: 0,
+    };
+}
+
 /// New CPG parameters for one module, from the master. They take effect without a reset.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]

@@ -109,14 +109,7 @@ fn a_repeated_hello_of_a_participants_own_process_is_not_a_new_process() {
         .expect("module-2 is registered");
     let bus = join(&live, "echo");
     let (_ticks, _listener, answers, notifier) = bus.participant_ports().expect("ports");
-    let idle = SetpointMessage {
-        target: 0.0,
-        rate: 0.0,
-        x: 0.0,
-        v: 0.0,
-        parent_age: u32::MAX,
-        master_seq: 0,
-    };
+    let idle = SetpointMessage::IDLE;
     let until = Instant::now() + Duration::from_secs(2);
     let mut sent = 0;
     while Instant::now() < until {

@@ -3,14 +3,7 @@
 use super::*;
 use protocol::fault::DeadServo;
 
-const IDLE: SetpointMessage = SetpointMessage {
-    target: 0.0,
-    rate: 0.0,
-    x: 0.0,
-    v: 0.0,
-    parent_age: u32::MAX,
-    master_seq: 0,
-};
+const IDLE: SetpointMessage = SetpointMessage::IDLE;
 
 fn answer(sender: Sender, tick: Tick, kind: AnswerKind, incarnation: u64) -> Received {
     Received {

@@ -34,15 +34,7 @@ pub struct Participant {
     rejected: u64,
 }
 
-/// An answer that carries no setpoint (hello, the master's ack).
-const IDLE: SetpointMessage = SetpointMessage {
-    target: 0.0,
-    rate: 0.0,
-    x: 0.0,
-    v: 0.0,
-    parent_age: u32::MAX,
-    master_seq: 0,
-};
+const IDLE: SetpointMessage = SetpointMessage::IDLE;
 
 impl Participant {
     /// Joins the barrier as `sender` of run `run_id`; gives up after `silence` without a tick.
