@@ -6,6 +6,7 @@
 //! DIR/robot.toml      the resolved robot (the phenotype, mirrors expanded), loadable by yamor sim
 //! DIR/scenario.toml   the resolved scenario (robot = robot.toml), what the processes load
 //! DIR/world.toml      every physical parameter in force (the scenario's [world], defaults filled)
+//! DIR/clocks.toml     every module's clock (rate error, ppm; start offset, s), as drawn
 //! DIR/world.csv       the world changes, each at the tick it was applied (only if any)
 //! DIR/telemetry.csv   one row per tick, flushed as it is written
 //! DIR/poses.csv       every module part's world pose at the scenario's pose_rate (25 Hz)
@@ -30,6 +31,48 @@ pub enum RunDirError {
     },
     #[error("cannot encode {path}: {message}")]
     Encode { path: PathBuf, message: String },
+}
+
+/// Every module's clock in force, as written to `clocks.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClocksRecord {
+    /// One entry per module, in module order.
+    pub module: Vec<ClockRecord>,
+}
+
+/// One module's clock in `clocks.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClockRecord {
+    /// The module's id.
+    pub id: String,
+    /// Rate error, ppm.
+    pub ppm: f64,
+    /// What its clock reads at true time 0, s.
+    pub offset: f64,
+}
+
+impl ClocksRecord {
+    /// The clocks of `scenario`'s modules.
+    pub fn of(scenario: &Scenario) -> ClocksRecord {
+        ClocksRecord {
+            module: scenario
+                .robot
+                .modules
+                .iter()
+                .enumerate()
+                .map(|(i, m)| {
+                    let clock = scenario.clocks.clock(i);
+                    ClockRecord {
+                        id: m.id.clone(),
+                        ppm: clock.rate,
+                        offset: clock.offset,
+                    }
+                })
+                .collect(),
+        }
+    }
 }
 
 /// What was run, as written to `run.toml`.
@@ -158,8 +201,9 @@ impl RunDir {
 
     /// Writes the resolved scenario to `scenario.toml`, its robot being `robot.toml` beside it:
     /// what every process of a multi-process run loads.
+    /// The resolved scenario always has a `[firmware]` section: the parent-state policy in force.
     /// Also writes `world.toml`: every physical parameter in force, defaults included, and the
-    /// changes during the run.
+    /// changes during the run; and `clocks.toml`: every module's clock as drawn.
     pub fn write_scenario(&self, scenario: &Scenario) -> Result<(), RunDirError> {
         self.write_toml(
             "scenario.toml",
@@ -167,7 +211,8 @@ impl RunDir {
         )?;
         let world = scenario.world();
         let config = physics_server::WorldConfig::from_section(&world);
-        self.write_toml("world.toml", &config.to_section(&world.changes))
+        self.write_toml("world.toml", &config.to_section(&world.changes))?;
+        self.write_toml("clocks.toml", &ClocksRecord::of(scenario))
     }
 
     fn write_toml<T: Serialize>(&self, name: &str, value: &T) -> Result<(), RunDirError> {

@@ -22,6 +22,7 @@ use physics_server::faults::{Detection, FaultEvent};
 use physics_server::telemetry::TelemetryRow;
 use physics_server::{BuildError, RobotWorld, ServerCore, WorldConfig};
 use protocol::Robot;
+use protocol::clock::FirmwareTiming;
 use protocol::fault::{FailedSet, FaultSchedule};
 use protocol::link::LinkPlan;
 use protocol::message::{ParameterMessage, Tick};
@@ -44,6 +45,8 @@ pub struct SimConfig {
     pub links: LinkPlan,
     /// Changes of the world during the run (the scenario's `[[world.change]]`).
     pub world_changes: Vec<WorldChange>,
+    /// Every module's parent-state policy and clock (default: `hold`, ideal clocks).
+    pub timing: FirmwareTiming,
 }
 
 /// A robot, its firmware and its world, advancing one tick at a time.
@@ -88,6 +91,7 @@ impl SimConfig {
                 .collect(),
             faults: scenario.faults.clone(),
             links: scenario.links.clone(),
+            timing: scenario.timing(),
         }
     }
 }
@@ -109,7 +113,7 @@ impl Simulation {
         core.schedule_world_changes(config.world_changes.clone());
         Ok(Simulation {
             core,
-            cpg: CpgNetwork::with_links(&robot, config.seed, &config.links),
+            cpg: CpgNetwork::with_timing(&robot, config.seed, &config.links, &config.timing),
             broadcast: Broadcast::new(&robot, &config.links),
             links: config.links.clone(),
             acks: vec![0; robot.len()],

@@ -64,9 +64,14 @@ fn with_zero_latency_and_loss_an_emulated_run_is_bit_identical_to_a_run_without_
     assert_eq!(last[col], "1");
 }
 
+const SYNCED: &str = "[firmware]\nparent_state = \"extrapolate-synced\"\n";
+
 #[test]
-fn with_thirty_percent_independent_loss_the_cpg_of_the_11_dof_robot_still_locks() {
-    let s = scenario("eleven", "duration = 20.0\nseed = 2\n[link]\nloss = 0.3\n");
+fn with_thirty_percent_independent_loss_and_synced_extrapolation_the_11_dof_cpg_locks_to_phi() {
+    let s = scenario(
+        "eleven",
+        &format!("duration = 20.0\nseed = 2\n[link]\nloss = 0.3\n{SYNCED}"),
+    );
     let (_, lock, sim) = run(&s);
     let error = lock.error(5.0);
     let worst = lock.worst_error(5.0);
@@ -132,7 +137,7 @@ fn a_child_behind_a_link_that_loses_everything_free_runs_and_the_run_goes_on() {
 fn parent_states_200_ms_old_are_extrapolated_along_the_limit_cycle_and_the_cpg_locks() {
     let s = scenario(
         "snake",
-        "duration = 15.0\nseed = 3\n[link]\nlatency = 200.0\n",
+        &format!("duration = 15.0\nseed = 3\n[link]\nlatency = 200.0\n{SYNCED}"),
     );
     let (csv, lock, _) = run(&s);
     let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
@@ -145,6 +150,25 @@ fn parent_states_200_ms_old_are_extrapolated_along_the_limit_cycle_and_the_cpg_l
     let error = lock.error(5.0);
     println!("200 ms latency: mean phase error {error:.2e} rad");
     assert!(error < 0.02, "mean phase error {error} rad");
+}
+
+/// Under `hold` (the default) with independent loss q the newest state a child holds was sent
+/// j + 1 ticks ago with P(j) = (1 - q) q^j, and it is used across a whole tick: the mean lag is
+/// omega T (1.5 + q / (1 - q)) = 0.0606 rad at 30 % (docs/model.md). The tolerance, 5 %, is the
+/// spread of the loss draws over a 10 s window (200 draws per link, 14 links) and the amplitude's
+/// response to the jumps of the held phase.
+#[test]
+fn with_thirty_percent_loss_hold_lags_by_the_mean_age_of_the_held_state() {
+    let s = scenario("eleven", "duration = 20.0\nseed = 2\n[link]\nloss = 0.3\n");
+    let (_, lock, _) = run(&s);
+    let error = lock.error(10.0);
+    let q: f64 = 0.3;
+    let predicted = std::f64::consts::PI * 0.01 * (1.5 + q / (1.0 - q));
+    println!("hold, 30 % loss: mean phase error {error:.4} rad, predicted {predicted:.4} rad");
+    assert!(
+        (error - predicted).abs() < 0.05 * predicted,
+        "{error} vs {predicted}"
+    );
 }
 
 #[test]
@@ -236,10 +260,17 @@ fn a_tiny_sweep_writes_its_csv_report_and_plots() {
             "{metric}.svg"
         );
     }
-    // The plain cell locks, and loss is measured near its setting.
+    // The plain cell locks with hold's lag of 1.5 ticks (omega 1.5 T = 0.047 rad; the snake's
+    // gait keeps its limit cycle to well under 1e-3 rad of it), and loss is measured near its
+    // setting.
     let plain = &results[0];
     assert_eq!((plain.cell.latency, plain.cell.loss), (0.0, 0.0));
-    assert!(plain.runs[0].phase_error < 0.01);
+    let lag = std::f64::consts::PI * 0.015;
+    assert!(
+        (plain.runs[0].phase_error - lag).abs() < 1e-3,
+        "{:?}",
+        plain.runs[0]
+    );
     let lossy = results.iter().find(|c| c.cell.loss == 0.3).expect("cell");
     assert!((lossy.runs[0].state_loss - 0.3).abs() < 0.05);
 }

@@ -5,10 +5,11 @@ use crate::initial::random_initial_state;
 use crate::integrator::Rkf45;
 use crate::oscillator::{Oscillator, OscillatorState};
 use crate::parent::ParentView;
+use protocol::clock::{FirmwareTiming, ModuleClock, ParentState};
 use protocol::fault::{self, FailedSet};
 use protocol::geometry::HINGE_LIMIT;
 use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
-use protocol::units::{EnergyOutOfRange, TAU, TICK, check_energy};
+use protocol::units::{EnergyOutOfRange, TAU, check_energy};
 use protocol::{ModuleIndex, Robot, Role};
 use std::sync::Arc;
 
@@ -31,12 +32,21 @@ pub struct FirmwareConfig {
     pub phase: f64,
     /// Oscillator state at tick 0.
     pub initial: OscillatorState,
+    /// How the parent's last state is used until the next one arrives.
+    pub parent_state: ParentState,
+    /// This module's own clock, which its oscillator is integrated on.
+    pub clock: ModuleClock,
 }
 
 impl FirmwareConfig {
-    /// The configuration of module `index` of `robot`, with its random initial state from `seed`.
-    /// `None` if there is no such module.
-    pub fn from_robot(robot: &Robot, index: ModuleIndex, seed: u64) -> Option<FirmwareConfig> {
+    /// The configuration of module `index` of `robot`, with its random initial state from `seed`
+    /// and its policy and clock from `timing`. `None` if there is no such module.
+    pub fn from_robot(
+        robot: &Robot,
+        index: ModuleIndex,
+        seed: u64,
+        timing: &FirmwareTiming,
+    ) -> Option<FirmwareConfig> {
         let m = robot.modules.get(index)?;
         Some(FirmwareConfig {
             index,
@@ -47,6 +57,8 @@ impl FirmwareConfig {
             energy: m.energy,
             phase: m.phase,
             initial: random_initial_state(seed, index),
+            parent_state: timing.parent_state,
+            clock: timing.clocks.clock(index),
         })
     }
 }
@@ -85,9 +97,10 @@ pub enum ParameterRejected {
 /// One module's firmware (paper Section III).
 ///
 /// Each tick k it takes the messages delivered at k, answers with its setpoint and the state its
-/// children get, then integrates its oscillator across the 10 ms window [t_k, t_k+1] with the
-/// parent's state extrapolated along its limit cycle. A rigid module has no oscillator: it holds
-/// its joint at its offset and relays its parent's states unchanged.
+/// children get, then integrates its oscillator across the window [c(t_k), c(t_k+1)] of its own
+/// clock c (10 ms, give or take its rate error) with the parent's last state used as its
+/// [`ParentState`] policy says. A rigid module has no oscillator: it holds its joint at its offset
+/// and relays its parent's states unchanged.
 #[derive(Debug, Clone)]
 pub struct Firmware {
     config: FirmwareConfig,
@@ -123,10 +136,15 @@ impl Firmware {
         }
     }
 
-    /// The firmware of module `index` of `robot` with its random initial state from `seed`, able
-    /// to re-route around failed modules.
-    pub fn for_robot(robot: &Arc<Robot>, index: ModuleIndex, seed: u64) -> Option<Firmware> {
-        let config = FirmwareConfig::from_robot(robot, index, seed)?;
+    /// The firmware of module `index` of `robot` with its random initial state from `seed` and
+    /// its policy and clock from `timing`, able to re-route around failed modules.
+    pub fn for_robot(
+        robot: &Arc<Robot>,
+        index: ModuleIndex,
+        seed: u64,
+        timing: &FirmwareTiming,
+    ) -> Option<Firmware> {
+        let config = FirmwareConfig::from_robot(robot, index, seed, timing)?;
         let mut firmware = Firmware::new(config);
         firmware.robot = Some(robot.clone());
         Some(firmware)
@@ -201,7 +219,7 @@ impl Firmware {
         for message in inbox {
             match *message {
                 Inbound::State(s) => {
-                    if self.accept_state(s) {
+                    if self.accept_state(s, tick) {
                         relay = Some(s);
                     }
                 }
@@ -258,9 +276,9 @@ impl Firmware {
         out
     }
 
-    /// Keeps a parent state if it comes from the coupling source, is finite and is not older than
-    /// the one held. Returns whether it was kept.
-    fn accept_state(&mut self, s: StateMessage) -> bool {
+    /// Keeps a parent state delivered at tick `tick` if it comes from the coupling source, is
+    /// finite and is not older than the one held. Returns whether it was kept.
+    fn accept_state(&mut self, s: StateMessage, tick: Tick) -> bool {
         // A NaN or infinite state (a broken sender) would make the coupling, and so this
         // oscillator and every descendant, NaN: it is refused and counted.
         if !(s.x.is_finite() && s.v.is_finite() && s.x.hypot(s.v).is_finite()) {
@@ -275,7 +293,10 @@ impl Firmware {
         if self.parent.is_some_and(|p| p.message.stamp > s.stamp) {
             return false;
         }
-        self.parent = Some(ParentView { message: s });
+        self.parent = Some(ParentView {
+            message: s,
+            arrived: tick,
+        });
         true
     }
 
@@ -298,7 +319,8 @@ impl Firmware {
         Ok(())
     }
 
-    /// Integrates the oscillator from its current tick to the start of `tick`.
+    /// Integrates the oscillator from its current tick to the start of `tick`, on its own clock
+    /// (with the ideal clock the windows are exactly [k TICK, (k + 1) TICK]).
     fn advance_to(&mut self, tick: Tick) {
         let Some(osc) = &mut self.oscillator else {
             self.state_tick = tick;
@@ -307,12 +329,15 @@ impl Firmware {
         let energy = osc.energy;
         let coupling = self.coupling;
         let parent = self.parent;
+        let (policy, clock) = (self.config.parent_state, self.config.clock);
         while self.state_tick < tick {
-            let t0 = self.state_tick as f64 * TICK;
-            let t1 = (self.state_tick + 1) as f64 * TICK;
+            let t0 = clock.local(self.state_tick);
+            let t1 = clock.local(self.state_tick + 1);
             let stats = self.integrator.integrate(
                 |t, y| {
-                    let p = parent.map_or(0.0, |pv| coupling.perturbation(y, &pv.state_at(t)));
+                    let p = parent.map_or(0.0, |pv| {
+                        coupling.perturbation(y, &pv.state_at(policy, &clock, t))
+                    });
                     Oscillator::derivative(energy, y, p)
                 },
                 t0,

@@ -11,6 +11,7 @@
 use crate::firmware::{Firmware, Outbound};
 use crate::history::BusHistory;
 use crate::inbox::{MasterMessage, ModuleInbox, ancestors};
+use protocol::clock::FirmwareTiming;
 use protocol::fault::FailedSet;
 use protocol::link::LinkPlan;
 use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
@@ -23,6 +24,7 @@ pub struct CpgNetwork {
     robot: Arc<Robot>,
     seed: u64,
     links: LinkPlan,
+    timing: FirmwareTiming,
     firmwares: Vec<Firmware>,
     /// Whether each module's process is dead.
     dead: Vec<bool>,
@@ -54,16 +56,26 @@ const SILENT: Outbound = Outbound {
 
 impl CpgNetwork {
     /// The firmware of every module of `robot`, with random initial states from `seed`, on the
-    /// plain bus.
+    /// plain bus, with the default policy (`hold`) and ideal clocks.
     pub fn new(robot: &Robot, seed: u64) -> CpgNetwork {
         CpgNetwork::with_links(robot, seed, &LinkPlan::plain(seed))
     }
 
     /// The same with every link emulated as `links` says.
     pub fn with_links(robot: &Robot, seed: u64, links: &LinkPlan) -> CpgNetwork {
+        CpgNetwork::with_timing(robot, seed, links, &FirmwareTiming::default())
+    }
+
+    /// The same with every firmware's parent-state policy and clock from `timing`.
+    pub fn with_timing(
+        robot: &Robot,
+        seed: u64,
+        links: &LinkPlan,
+        timing: &FirmwareTiming,
+    ) -> CpgNetwork {
         let robot = Arc::new(robot.clone());
         let firmwares: Vec<Firmware> = (0..robot.len())
-            .filter_map(|i| Firmware::for_robot(&robot, i, seed))
+            .filter_map(|i| Firmware::for_robot(&robot, i, seed, timing))
             .collect();
         let n = firmwares.len();
         let descendants = (0..n)
@@ -85,6 +97,7 @@ impl CpgNetwork {
             next_tick: 0,
             last_seq: 0,
             links: links.clone(),
+            timing: timing.clone(),
             seed,
             robot,
         }
@@ -172,7 +185,7 @@ impl CpgNetwork {
     /// the physics server's failed set at this tick, vanished from the bus with their
     /// processes), the latest vector and topology.
     pub fn restart(&mut self, module: ModuleIndex, failed: FailedSet) {
-        let Some(fw) = Firmware::for_robot(&self.robot, module, self.seed) else {
+        let Some(fw) = Firmware::for_robot(&self.robot, module, self.seed, &self.timing) else {
             return;
         };
         self.firmwares[module] = fw.starting_at(self.next_tick);

@@ -103,8 +103,8 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let scenario = Scenario::load(&options.run_dir.join("scenario.toml"))?;
     let robot = Arc::new(scenario.robot.clone());
     let me = options.module;
-    let mut firmware =
-        Firmware::for_robot(&robot, me, scenario.file.seed).ok_or(ModuleError::NoSuchModule(me))?;
+    let mut firmware = Firmware::for_robot(&robot, me, scenario.file.seed, &scenario.timing())
+        .ok_or(ModuleError::NoSuchModule(me))?;
     let bus = Bus::open(&format!("module-{me}"), &options.bus, robot.len())?;
     let run_id = options.run_id;
     let mut barrier = Participant::new(&bus, me as u32, run_id, options.silence_timeout)?;

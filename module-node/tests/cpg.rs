@@ -2,6 +2,8 @@
 
 use module_node::{CpgNetwork, Oscillator};
 use protocol::Robot;
+use protocol::clock::{FirmwareTiming, ParentState};
+use protocol::link::LinkPlan;
 use protocol::message::ParameterMessage;
 use protocol::units::TICKS_PER_PERIOD;
 use std::f64::consts::PI;
@@ -75,6 +77,14 @@ fn x_trace(net: &mut CpgNetwork, module: usize, ticks: u64) -> Vec<f64> {
         .collect()
 }
 
+/// The CPG of `robot` with every parent state extrapolated to the true time (the paper's
+/// equations with an exactly known parent: locked phase differences are exactly phi; the
+/// paper's firmware, `hold`, adds the delay's lag: tests/parent_state.rs).
+fn synced(robot: &Robot, seed: u64) -> CpgNetwork {
+    let timing = FirmwareTiming::with_policy(ParentState::ExtrapolateSynced);
+    CpgNetwork::with_timing(robot, seed, &LinkPlan::plain(seed), &timing)
+}
+
 fn robot(text: &str) -> Robot {
     Robot::from_toml(text, None).expect("test robot is valid")
 }
@@ -118,7 +128,7 @@ fn phase_differences_converge_to_phi_from_random_states_also_across_a_rigid_rela
     let tree = robot(TREE);
     let (mut pairs, mut late, mut worst_at_3) = (0usize, 0usize, 0.0f64);
     for seed in 0..100 {
-        let mut net = CpgNetwork::new(&tree, seed);
+        let mut net = synced(&tree, seed);
         for _ in 0..(3 * TICKS_PER_PERIOD) {
             net.step();
         }
@@ -172,7 +182,7 @@ fn a_rigid_module_relays_its_parents_state_unchanged() {
 fn a_live_change_of_e_and_phi_settles_within_two_periods_without_a_jump_in_x() {
     let tree = robot(TREE);
     let tip = tree.index_of("tip").expect("exists");
-    let mut net = CpgNetwork::new(&tree, 11);
+    let mut net = synced(&tree, 11);
     let before = x_trace(&mut net, tip, 6 * TICKS_PER_PERIOD);
     let (new_energy, new_phase) = (0.15, 2.0);
     net.send_parameters(ParameterMessage {

@@ -4,6 +4,7 @@
 use module_node::{Firmware, FirmwareConfig, Inbound, ParameterRejected};
 use nalgebra::Vector2;
 use protocol::Role;
+use protocol::clock::{ModuleClock, ParentState};
 use protocol::message::{ParameterMessage, StateMessage};
 use protocol::units::MIN_ENERGY;
 
@@ -17,6 +18,8 @@ fn child() -> Firmware {
         energy: 0.3,
         phase: 1.0,
         initial: Vector2::new(0.9, 0.9),
+        parent_state: ParentState::Hold,
+        clock: ModuleClock::IDEAL,
     })
 }
 

@@ -5,10 +5,12 @@
 //! - [`geometry`]: the YaMoR module's dimensions and docking faces.
 //! - [`message`]: what modules, the master and the physics server say to each other.
 //! - [`units`]: the CPG's fixed constants (paper Table I).
+//! - [`clock`]: module clocks and the firmware's parent-state policy.
 //! - [`scenario`]: what a run is; [`bus`]: the iceoryx2 bus; [`link`]: the Bluetooth link model.
 
 pub mod atomic;
 pub mod bus;
+pub mod clock;
 pub mod fault;
 pub mod geometry;
 pub mod link;

@@ -15,6 +15,8 @@ pub enum TaskKind {
     Table2,
     /// One run of `yamor experiment link-sweep` (OUT/sweep.toml).
     LinkSweep,
+    /// One optimisation run of a link sweep's `[powell]` section (OUT/sweep.toml).
+    LinkSweepPowell,
     /// A batch of genomes of one generation of `yamor evolve` (OUT/spec.toml and
     /// OUT/slurm/generation-NNN/genomes.postcard).
     Evolve,
@@ -73,6 +75,12 @@ pub fn run(
             let sweep = crate::experiment::Sweep::load(&out.join("sweep.toml"))
                 .map_err(|e| TaskError::Load(e.to_string()))?;
             let work = crate::experiment::sweep::SweepWork::new(&sweep, Some(&out));
+            run_one(&work, index)
+        }
+        TaskKind::LinkSweepPowell => {
+            let sweep = crate::experiment::Sweep::load(&out.join("sweep.toml"))
+                .map_err(|e| TaskError::Load(e.to_string()))?;
+            let work = crate::experiment::powell::PowellWork::new(&sweep, &out);
             run_one(&work, index)
         }
         TaskKind::Evolve => {

@@ -7,12 +7,16 @@
 //! - [`sweep`]: the sweep file, its grid of link settings, and its runs as an executor's work
 //!   (in-process simulations, one run directory each for its shard);
 //! - [`metrics`]: what one run measured (phase-lock error, time to lock, speed);
-//! - [`output`]: `results.csv` and `report.md`; [`plot`]: heatmaps as PNG and SVG.
+//! - [`output`]: `results.csv` and `report.md`; [`plot`]: heatmaps as PNG and SVG; [`lines`]:
+//!   the phase error against latency, with the analytic predictions;
+//! - [`powell`]: online optimisation under a link (the sweep's `[powell]` section).
 
 pub mod jobs;
+pub mod lines;
 pub mod metrics;
 pub mod output;
 pub mod plot;
+pub mod powell;
 pub mod sweep;
 pub mod table2;
 
@@ -24,7 +28,7 @@ use std::path::Path;
 
 /// `yamor experiment link-sweep`: loads the sweep file, runs it with `executor` and writes
 /// `sweep.toml` (the file as run, without its executor), `results.csv`, `report.md` and the
-/// plots into `out`. `out` must not hold a sweep yet, unless `resume`: then it must hold this
+/// plots into `out`; with a `[powell]` section also `powell.csv` and the report's section on it. `out` must not hold a sweep yet, unless `resume`: then it must hold this
 /// sweep, and the runs whose run directories are complete are not run again.
 pub fn link_sweep(
     file: &Path,
@@ -89,5 +93,13 @@ pub fn link_sweep(
     output::write_csv(&results, out)?;
     output::write_report(&sweep, &results, out)?;
     plot::write_plots(&sweep, &results, out)?;
+    let optimised = powell::run_powell(&sweep, out, executor, progress)?;
+    if !optimised.is_empty() {
+        powell::write_csv(&sweep, &optimised, out)?;
+        let path = out.join("report.md");
+        let mut text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        text.push_str(&powell::report(&sweep, &optimised));
+        std::fs::write(&path, text).map_err(io(&path))?;
+    }
     Ok(results)
 }

@@ -1,6 +1,6 @@
 //! The sweep's files: `results.csv` (one row per run) and `report.md` (a table per metric).
 
-use super::sweep::{CellResult, Sweep, SweepError, Variant};
+use super::sweep::{Cell, CellResult, Sweep, SweepError};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -64,6 +64,9 @@ pub fn write_csv(results: &[CellResult], dir: &Path) -> Result<(), SweepError> {
         "speed_m_s",
         "state_loss_measured",
         "resends",
+        "policy",
+        "clock_ppm",
+        "burst_length",
     ])
     .map_err(error)?;
     for cell in results {
@@ -79,6 +82,9 @@ pub fn write_csv(results: &[CellResult], dir: &Path) -> Result<(), SweepError> {
                 r.speed.to_string(),
                 r.state_loss.to_string(),
                 r.resends.to_string(),
+                cell.cell.policy.to_string(),
+                cell.cell.ppm.to_string(),
+                cell.cell.burst_length.to_string(),
             ])
             .map_err(error)?;
         }
@@ -89,8 +95,30 @@ pub fn write_csv(results: &[CellResult], dir: &Path) -> Result<(), SweepError> {
     })
 }
 
-/// The cells of one variant as a loss x latency table of `metric`.
-pub fn table(sweep: &Sweep, results: &[CellResult], variant: Variant, metric: &Metric) -> String {
+/// The panels of the report and the plots: one cell of each (policy, clock error, loss model), in
+/// the sweep's order.
+pub fn panels(sweep: &Sweep) -> Vec<Cell> {
+    let mut out: Vec<Cell> = Vec::new();
+    for c in &sweep.cells {
+        if !out.iter().any(|p| p.same_panel(c)) {
+            out.push(*c);
+        }
+    }
+    out
+}
+
+/// A panel's title: policy, clock error, loss model.
+pub fn panel_title(panel: &Cell) -> String {
+    format!(
+        "{}, {} ppm, {} loss",
+        panel.policy,
+        panel.ppm,
+        panel.model()
+    )
+}
+
+/// The cells of one panel as a loss x latency table of `metric`.
+pub fn table(sweep: &Sweep, results: &[CellResult], panel: &Cell, metric: &Metric) -> String {
     let mut t = String::from("| loss \\ latency (ms) |");
     for l in &sweep.file.latency {
         let _ = write!(t, " {l} |");
@@ -104,7 +132,7 @@ pub fn table(sweep: &Sweep, results: &[CellResult], variant: Variant, metric: &M
         let _ = write!(t, "| {:.0} % |", loss * 100.0);
         for &latency in &sweep.file.latency {
             let cell = results.iter().find(|c| {
-                c.cell.variant == variant && c.cell.loss == loss && c.cell.latency == latency
+                c.cell.same_panel(panel) && c.cell.loss == loss && c.cell.latency == latency
             });
             match cell.and_then(|c| (metric.value)(c).map(|v| (v, c))) {
                 Some((v, c)) if metric.name == "lock_time" => {
@@ -128,21 +156,24 @@ pub fn table(sweep: &Sweep, results: &[CellResult], variant: Variant, metric: &M
 pub fn write_report(sweep: &Sweep, results: &[CellResult], dir: &Path) -> Result<(), SweepError> {
     let f = &sweep.file;
     let mut md = format!(
-        "# Link sweep: robot '{}'\n\n{} s per run, seeds {:?}, jitter {} ms, bursty mean burst \
-         {} messages, lock threshold {} rad, phase error over the last {} s. Every link (states \
-         parent -> child, master -> module, module -> master) has the cell's latency and loss.\n\n\
-         Plots: `<metric>.svg` and `<metric>.png`, the same labelled heatmaps (loss grows \
-         downwards, latency to the right; dark = low, bright = high).\n",
+        "# Link sweep: robot '{}'\n\n{} s per run, seeds {:?}, jitter {} ms, bursty mean bursts \
+         {:?} messages, lock threshold {} rad, phase error over the last {} s. Every link (states \
+         parent -> child, master -> module, module -> master) has the cell's latency and loss; \
+         every module's clock rate error is drawn in [-ppm, +ppm].\n\n\
+         Plots: `<metric>.svg` and `<metric>.png`, the same labelled heatmaps, one panel per \
+         policy, clock error and loss model (loss grows downwards, latency to the right; dark = \
+         low, bright = high); `phase_vs_latency.svg`/`.png`: the phase error against latency, \
+         lossless, one line per policy, beside hold's prediction omega (d + T / 2).\n",
         sweep.robot.name, f.duration, f.seeds, f.jitter, f.burst_length, f.lock_threshold, f.window
     );
     for metric in &METRICS {
         let _ = write!(md, "\n## {}\n", metric.title);
-        for &variant in &f.variants {
+        for panel in panels(sweep) {
             let _ = write!(
                 md,
-                "\n{} loss:\n\n{}",
-                variant.name(),
-                table(sweep, results, variant, metric)
+                "\n{}:\n\n{}",
+                panel_title(&panel),
+                table(sweep, results, &panel, metric)
             );
         }
     }

@@ -1,8 +1,9 @@
-//! Heatmaps of the sweep's metrics over latency x loss, one panel per loss model, as SVG and PNG,
+//! Heatmaps of the sweep's metrics over latency x loss, one panel per policy, clock error and loss
+//! model (a row per policy and clock error, a column per loss model), as SVG and PNG,
 //! the same picture in both: titles, axis labels and the value in every cell (the PNG's text in
 //! the embedded DejaVu Sans, see [`crate::plot::register_fonts`]).
 
-use super::output::{METRICS, Metric};
+use super::output::{METRICS, Metric, panel_title, panels};
 use super::sweep::{CellResult, Sweep, SweepError};
 use crate::plot::{FONT, register_fonts, write_rgb_png};
 use plotters::coord::Shift;
@@ -51,10 +52,12 @@ fn draw<DB: DrawingBackend>(
     let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let span = if hi > lo { hi - lo } else { 1.0 };
     let f = &sweep.file;
-    let panels = root.split_evenly((1, f.variants.len()));
+    let cells = panels(sweep);
+    let (rows, cols) = grid(sweep);
+    let areas = root.split_evenly((rows, cols));
     let font = (FONT, 13).into_font();
     let centre = Pos::new(HPos::Center, VPos::Center);
-    for (panel, &variant) in panels.iter().zip(&f.variants) {
+    for (panel, which) in areas.iter().zip(&cells) {
         let (w, h) = panel.dim_in_pixel();
         let (l, t, r, b) = MARGIN;
         let (gw, gh) = (w as i32 - l - r, h as i32 - t - b);
@@ -64,7 +67,7 @@ fn draw<DB: DrawingBackend>(
             for (xi, &latency) in f.latency.iter().enumerate() {
                 let (x0, y0) = (l + xi as i32 * cw, t + yi as i32 * ch);
                 let cell = results.iter().find(|c| {
-                    c.cell.variant == variant && c.cell.loss == loss && c.cell.latency == latency
+                    c.cell.same_panel(which) && c.cell.loss == loss && c.cell.latency == latency
                 });
                 let value = cell.and_then(|c| (metric.value)(c));
                 let fill = match value {
@@ -98,7 +101,7 @@ fn draw<DB: DrawingBackend>(
                     .map_err(e)?;
             }
         }
-        let title = format!("{} ({} loss)", metric.name, variant.name());
+        let title = format!("{} ({})", metric.name, panel_title(which));
         panel
             .draw(&Text::new(title, (l, 18), (FONT, 16).into_font()))
             .map_err(e)?;
@@ -136,10 +139,19 @@ fn draw<DB: DrawingBackend>(
     root.present().map_err(e)
 }
 
-/// Writes `<metric>.svg` and `<metric>.png` for every metric into `dir`.
+/// Rows and columns of panels: a row per (policy, clock error), a column per loss model.
+fn grid(sweep: &Sweep) -> (usize, usize) {
+    let n = panels(sweep).len().max(1);
+    let rows = (sweep.file.policies.len() * sweep.file.clock_ppm.len()).clamp(1, n);
+    (rows, n.div_ceil(rows))
+}
+
+/// Writes `<metric>.svg` and `<metric>.png` for every metric into `dir`, and the phase error
+/// against latency as lines ([`super::lines`]).
 pub fn write_plots(sweep: &Sweep, results: &[CellResult], dir: &Path) -> Result<(), SweepError> {
     register_fonts();
-    let size = (PANEL.0 * sweep.file.variants.len() as u32, PANEL.1);
+    let (rows, cols) = grid(sweep);
+    let size = (PANEL.0 * cols as u32, PANEL.1 * rows as u32);
     for metric in &METRICS {
         let svg = dir.join(format!("{}.svg", metric.name));
         let error = |path: &Path| {
@@ -158,5 +170,5 @@ pub fn write_plots(sweep: &Sweep, results: &[CellResult], dir: &Path) -> Result<
         }
         write_rgb_png(&png, &pixels, size).map_err(error(&png))?;
     }
-    Ok(())
+    super::lines::write_lines(sweep, results, dir)
 }

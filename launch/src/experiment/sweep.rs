@@ -1,5 +1,7 @@
-//! The link sweep: a grid of latency x loss, independent and bursty, several seeds per cell, each
-//! an in-process simulation of the robot file's gait, run in parallel.
+//! The link sweep: a grid of parent-state policy x clock error x loss model (independent, bursty
+//! with each burst length) x loss x latency, several seeds per cell, each an in-process simulation
+//! of the robot file's gait, run in parallel; and, with a `[powell]` section, online optimisation
+//! under some of those links ([`super::powell`]).
 //!
 //! ```toml
 //! robot = "../robots/snake.toml"  # relative to the sweep file
@@ -9,11 +11,14 @@
 //! loss = [0.0, 0.1, 0.3, 0.5]     # long-run loss rate per message
 //! jitter = 0.0                    # ms, mean of the exponential latency tail (every cell)
 //! variants = ["independent", "bursty"]
-//! burst_length = 4.0              # bursty: mean burst length, messages
+//! burst_length = [2.0, 8.0]       # bursty: mean burst lengths, messages (one number or a list)
+//! policies = ["hold", "extrapolate-synced"]   # [firmware] parent_state (default ["hold"])
+//! clock_ppm = [0.0, 100.0]        # [clocks] ppm: rate errors drawn per module (default [0])
 //! lock_threshold = 0.1            # rad: locked once every child's error stays below it
 //! window = 10.0                   # s: the phase error is averaged over the run's last window
 //! executor = "local"              # or "slurm": every run a Slurm array task (docs/cluster.md)
 //! [slurm]                         # optional: partition, account, time_limit, cpus_per_task, ...
+//! [powell]                        # optional: online optimisation under the link (powell.rs)
 //! ```
 //!
 //! The bursty variant has the same long-run loss as the independent one, from a Gilbert-Elliott
@@ -26,7 +31,9 @@ use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
 use physics_server::summary::{Summary, TrackRecorder};
 use protocol::Robot;
+use protocol::clock::{FirmwareTiming, ParentState};
 use protocol::link::{GilbertElliott, LinkPlan, LinkSpec};
+use protocol::scenario::ClocksSection;
 use serde::{Deserialize, Serialize};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -72,9 +79,16 @@ pub struct SweepFile {
     /// Loss models.
     #[serde(default = "default_variants")]
     pub variants: Vec<Variant>,
-    /// Mean burst length of the bursty variant, messages (>= 1).
-    #[serde(default = "default_burst")]
-    pub burst_length: f64,
+    /// Mean burst lengths of the bursty variant, messages (>= 1): one number or a list.
+    #[serde(default = "default_burst", deserialize_with = "one_or_many")]
+    pub burst_length: Vec<f64>,
+    /// Parent-state policies (the scenario's `[firmware] parent_state`).
+    #[serde(default = "default_policies")]
+    pub policies: Vec<ParentState>,
+    /// Clock errors: every module's rate error drawn uniformly in [-ppm, +ppm] (the scenario's
+    /// `[clocks] ppm`), ppm.
+    #[serde(default = "default_ppm")]
+    pub clock_ppm: Vec<f64>,
     /// Locked once every child's |phase error| stays below this, rad.
     #[serde(default = "default_threshold")]
     pub lock_threshold: f64,
@@ -87,6 +101,23 @@ pub struct SweepFile {
     /// The Slurm executor's options (docs/cluster.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub slurm: Option<SlurmOptions>,
+    /// Online optimisation under some of the links ([`super::powell`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub powell: Option<super::powell::PowellSpec>,
+}
+
+/// A number or a list of numbers, as a list.
+fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany {
+        One(f64),
+        Many(Vec<f64>),
+    }
+    Ok(match OneOrMany::deserialize(d)? {
+        OneOrMany::One(x) => vec![x],
+        OneOrMany::Many(v) => v,
+    })
 }
 
 fn default_seeds() -> Vec<u64> {
@@ -95,8 +126,14 @@ fn default_seeds() -> Vec<u64> {
 fn default_variants() -> Vec<Variant> {
     vec![Variant::Independent, Variant::Bursty]
 }
-fn default_burst() -> f64 {
-    4.0
+fn default_burst() -> Vec<f64> {
+    vec![4.0]
+}
+fn default_policies() -> Vec<ParentState> {
+    vec![ParentState::Hold]
+}
+fn default_ppm() -> Vec<f64> {
+    vec![0.0]
 }
 fn default_threshold() -> f64 {
     0.1
@@ -147,14 +184,52 @@ pub enum SweepError {
 /// One cell of the grid.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cell {
+    /// Parent-state policy.
+    pub policy: ParentState,
+    /// Clock error bound, ppm.
+    pub ppm: f64,
     /// Loss model.
     pub variant: Variant,
+    /// Mean burst length of the bursty variant, messages (1 for independent loss).
+    pub burst_length: f64,
     /// Latency, ms.
     pub latency: f64,
     /// Long-run loss rate.
     pub loss: f64,
     /// Every link's spec.
     pub spec: LinkSpec,
+}
+
+impl Cell {
+    /// The loss model as written in tables and names: `independent` or `bursty<length>`.
+    pub fn model(&self) -> String {
+        match self.variant {
+            Variant::Independent => "independent".into(),
+            Variant::Bursty => format!("bursty{}", self.burst_length),
+        }
+    }
+
+    /// A file-safe name of the cell:
+    /// `<policy>-ppm<ppm>-<model>-latency<ms>ms-loss<rate>`.
+    pub fn name(&self) -> String {
+        format!(
+            "{}-ppm{}-{}-latency{}ms-loss{}",
+            self.policy,
+            self.ppm,
+            self.model(),
+            self.latency,
+            self.loss
+        )
+    }
+
+    /// Whether `other` is in the same panel of the report and the plots (same policy, clock
+    /// error and loss model).
+    pub fn same_panel(&self, other: &Cell) -> bool {
+        self.policy == other.policy
+            && self.ppm == other.ppm
+            && self.variant == other.variant
+            && self.burst_length == other.burst_length
+    }
 }
 
 /// A validated sweep with its robot.
@@ -164,7 +239,8 @@ pub struct Sweep {
     pub file: SweepFile,
     /// The robot.
     pub robot: Robot,
-    /// Every cell, variant by variant, loss by loss, latency by latency.
+    /// Every cell: policy by policy, clock error by clock error, loss model by loss model (the
+    /// bursty one burst length by burst length), loss by loss, latency by latency.
     pub cells: Vec<Cell>,
 }
 
@@ -204,24 +280,46 @@ impl Sweep {
         if file.seeds.is_empty() {
             return Err(field("seeds", "needs at least one seed".into()));
         }
-        if file.latency.is_empty() || file.loss.is_empty() || file.variants.is_empty() {
-            let which = if file.latency.is_empty() {
-                "latency"
-            } else if file.loss.is_empty() {
-                "loss"
-            } else {
-                "variants"
-            };
-            return Err(field(which, "needs at least one value".into()));
+        for (which, empty) in [
+            ("latency", file.latency.is_empty()),
+            ("loss", file.loss.is_empty()),
+            ("variants", file.variants.is_empty()),
+            ("burst_length", file.burst_length.is_empty()),
+            ("policies", file.policies.is_empty()),
+            ("clock_ppm", file.clock_ppm.is_empty()),
+        ] {
+            if empty {
+                return Err(field(which, "needs at least one value".into()));
+            }
+        }
+        let max_ppm = protocol::scenario::MAX_PPM;
+        if let Some(p) = file
+            .clock_ppm
+            .iter()
+            .find(|p| !(p.is_finite() && (0.0..=max_ppm).contains(*p)))
+        {
+            return Err(field(
+                "clock_ppm",
+                format!("{p} is not a rate error bound in [0, {max_ppm}] ppm"),
+            ));
         }
         if let Some(l) = file.loss.iter().find(|l| !(0.0..1.0).contains(*l)) {
             return Err(field("loss", format!("{l} is not a loss rate in [0, 1)")));
         }
-        if !(file.burst_length.is_finite() && file.burst_length >= 1.0) {
+        if let Some(b) = file
+            .burst_length
+            .iter()
+            .find(|b| !(b.is_finite() && **b >= 1.0))
+        {
             return Err(field(
                 "burst_length",
-                format!("{} is not a length >= 1 message", file.burst_length),
+                format!("{b} is not a length >= 1 message"),
             ));
+        }
+        if let Some(powell) = &file.powell {
+            powell
+                .validate(&file)
+                .map_err(|(name, problem)| field(name, problem))?;
         }
         if !(file.lock_threshold.is_finite() && file.lock_threshold > 0.0) {
             return Err(field(
@@ -242,24 +340,39 @@ impl Sweep {
             })?;
         }
         let mut cells = Vec::new();
-        for &variant in &file.variants {
-            for &loss in &file.loss {
-                for &latency in &file.latency {
-                    let spec = cell_spec(variant, latency, file.jitter, loss, file.burst_length);
-                    spec.validate().map_err(|e| {
-                        let name = match e.field {
-                            "latency" => "latency",
-                            "jitter" => "jitter",
-                            _ => "loss",
-                        };
-                        field(name, e.to_string())
-                    })?;
-                    cells.push(Cell {
-                        variant,
-                        latency,
-                        loss,
-                        spec,
-                    });
+        let models: Vec<(Variant, f64)> = file
+            .variants
+            .iter()
+            .flat_map(|&v| match v {
+                Variant::Independent => vec![(v, 1.0)],
+                Variant::Bursty => file.burst_length.iter().map(|&b| (v, b)).collect(),
+            })
+            .collect();
+        for &policy in &file.policies {
+            for &ppm in &file.clock_ppm {
+                for &(variant, burst_length) in &models {
+                    for &loss in &file.loss {
+                        for &latency in &file.latency {
+                            let spec = cell_spec(variant, latency, file.jitter, loss, burst_length);
+                            spec.validate().map_err(|e| {
+                                let name = match e.field {
+                                    "latency" => "latency",
+                                    "jitter" => "jitter",
+                                    _ => "loss",
+                                };
+                                field(name, e.to_string())
+                            })?;
+                            cells.push(Cell {
+                                policy,
+                                ppm,
+                                variant,
+                                burst_length,
+                                latency,
+                                loss,
+                                spec,
+                            });
+                        }
+                    }
                 }
             }
         }
@@ -339,9 +452,23 @@ impl CellResult {
 /// Runs one cell with one seed.
 pub fn run_one(sweep: &Sweep, cell: usize, seed: u64) -> Result<RunResult, SweepError> {
     let c = sweep.cells[cell];
+    let clocks = ClocksSection {
+        ppm: c.ppm,
+        ..ClocksSection::default()
+    }
+    .plan(&sweep.robot, seed)
+    .map_err(|e| SweepError::Run {
+        cell,
+        seed,
+        message: e.to_string(),
+    })?;
     let config = SimConfig {
         seed,
         links: LinkPlan::uniform(c.spec, seed),
+        timing: FirmwareTiming {
+            parent_state: c.policy,
+            clocks,
+        },
         ..SimConfig::default()
     };
     let mut sim = Simulation::new(sweep.robot.clone(), &config)?;
@@ -404,14 +531,7 @@ impl<'a> SweepWork<'a> {
     /// The run directory of cell `cell` with `seed` under `out`.
     pub fn run_dir(&self, out: &Path, cell: usize, seed: u64) -> PathBuf {
         let c = &self.sweep.cells[cell];
-        out.join("runs")
-            .join(format!(
-                "{}-latency{}ms-loss{}",
-                c.variant.name(),
-                c.latency,
-                c.loss
-            ))
-            .join(format!("seed-{seed}"))
+        out.join("runs").join(c.name()).join(format!("seed-{seed}"))
     }
 }
 
@@ -429,12 +549,7 @@ impl Work for SweepWork<'_> {
     fn describe(&self, index: usize) -> String {
         let (cell, seed) = self.runs[index];
         let c = &self.sweep.cells[cell];
-        format!(
-            "{} latency {} ms loss {} seed {seed}",
-            c.variant.name(),
-            c.latency,
-            c.loss
-        )
+        format!("{} seed {seed}", c.name())
     }
 
     fn shard(&self, index: usize) -> PathBuf {

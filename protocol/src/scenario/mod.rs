@@ -1,5 +1,7 @@
 //! Scenarios: what a run is (a robot, a duration, a seed, a clock mode, scripted parameter
-//! changes), its optimiser and its Bluetooth link emulation (`[link]`, see [`LinkSection`]).
+//! changes), its optimiser, its Bluetooth link emulation (`[link]`, see [`LinkSection`]), its
+//! firmware's parent-state policy (`[firmware]`) and the modules' clocks (`[clocks]`, see
+//! [`FirmwareSection`] and [`ClocksSection`]).
 //!
 //! ```toml
 //! robot = "../robots/eleven.toml"   # relative to this file
@@ -17,15 +19,21 @@
 
 mod error;
 mod link;
+mod timing;
 mod world;
 
 pub use error::ScenarioError;
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
+pub use timing::{
+    ClockOverride, ClocksSection, ClocksSectionError, FirmwareSection, MAX_OFFSET, MAX_PPM,
+    clock_seed,
+};
 pub use world::{
     Range, ServoSection, SolverProfile, WORLD_RANGES, WorldChange, WorldChangeSpec, WorldSection,
     WorldSectionError,
 };
 
+use crate::clock::{ClockPlan, FirmwareTiming};
 use crate::fault::{FaultSchedule, FaultsSpec};
 use crate::link::LinkPlan;
 use crate::message::{ParameterMessage, Tick};
@@ -85,6 +93,12 @@ pub struct ScenarioFile {
     /// The physical world (absent: the hardware-faithful defaults; see [`WorldSection`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub world: Option<WorldSection>,
+    /// The firmware's parent-state policy (absent: `hold`, the paper's; see [`FirmwareSection`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub firmware: Option<FirmwareSection>,
+    /// Every module's own clock (absent: ideal clocks; see [`ClocksSection`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clocks: Option<ClocksSection>,
 }
 
 /// Where the optimisation starts.
@@ -165,6 +179,8 @@ pub struct Scenario {
     pub faults: FaultSchedule,
     /// Every directed link's emulation, seeded from the scenario's seed.
     pub links: LinkPlan,
+    /// Every module's clock, drawn from the scenario's seed.
+    pub clocks: ClockPlan,
 }
 
 impl Scenario {
@@ -275,12 +291,19 @@ impl Scenario {
                 .plan(&robot, file.seed)
                 .map_err(|e| field(e.field, e.problem))?,
         };
+        let clocks = match &file.clocks {
+            None => ClockPlan::default(),
+            Some(section) => section
+                .plan(&robot, file.seed)
+                .map_err(|e| field(e.field, e.problem))?,
+        };
         Ok(Scenario {
             file,
             robot_path,
             robot,
             faults,
             links,
+            clocks,
         })
     }
 
@@ -303,6 +326,8 @@ impl Scenario {
             faults: None,
             link: None,
             world: None,
+            firmware: None,
+            clocks: None,
         };
         Scenario::new(file, robot_path.clone(), robot, &robot_path)
     }
@@ -315,6 +340,19 @@ impl Scenario {
     /// The `[world]` section (empty when the file has none: every default).
     pub fn world(&self) -> WorldSection {
         self.file.world.clone().unwrap_or_default()
+    }
+
+    /// The `[firmware]` section (the default, `hold`, when the file has none).
+    pub fn firmware(&self) -> FirmwareSection {
+        self.file.firmware.unwrap_or_default()
+    }
+
+    /// What every module's firmware is timed by: the parent-state policy and the clocks.
+    pub fn timing(&self) -> FirmwareTiming {
+        FirmwareTiming {
+            parent_state: self.firmware().parent_state,
+            clocks: self.clocks.clone(),
+        }
     }
 
     /// Ticks between two pose records (4 at the default 25 Hz).
@@ -342,10 +380,12 @@ impl Scenario {
     }
 
     /// The scenario as it is written into a run directory: the robot path replaced by
-    /// `robot_file` (the resolved robot written beside it).
+    /// `robot_file` (the resolved robot written beside it), and the `[firmware]` section written
+    /// out even when the file had none, so that the run directory records the policy in force.
     pub fn resolved_file(&self, robot_file: &Path) -> ScenarioFile {
         ScenarioFile {
             robot: robot_file.to_path_buf(),
+            firmware: Some(self.firmware()),
             ..self.file.clone()
         }
     }

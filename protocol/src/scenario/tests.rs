@@ -181,3 +181,89 @@ fn bad_link_sections_name_the_field_and_the_override() {
         assert!(e.contains(needle) && e.contains("s.toml"), "{text}: {e}");
     }
 }
+
+#[test]
+fn without_a_firmware_section_the_policy_is_hold_and_the_run_directory_records_it() {
+    let s = load("robot = \"bot.toml\"\nduration = 1.0\n").expect("valid");
+    assert_eq!(s.timing().parent_state, crate::clock::ParentState::Hold);
+    assert!(s.clocks.is_ideal());
+    let written = toml::to_string(&s.resolved_file(Path::new("robot.toml"))).expect("encodes");
+    assert!(
+        written.contains("[firmware]") && written.contains("parent_state = \"hold\""),
+        "{written}"
+    );
+    let back: ScenarioFile = toml::from_str(&written).expect("reads back");
+    assert_eq!(back.firmware, Some(FirmwareSection::default()));
+}
+
+#[test]
+fn every_policy_name_is_read_from_the_firmware_section() {
+    for p in crate::clock::ParentState::ALL {
+        let text =
+            format!("robot = \"bot.toml\"\nduration = 1.0\n[firmware]\nparent_state = \"{p}\"\n");
+        assert_eq!(load(&text).expect("valid").timing().parent_state, p);
+    }
+}
+
+#[test]
+fn clocks_are_drawn_per_module_within_the_stated_ppm_and_the_same_for_the_same_seed() {
+    let text =
+        "robot = \"bot.toml\"\nduration = 1.0\nseed = 9\n[clocks]\nppm = 50.0\noffset = 2.0\n";
+    let a = load(text).expect("valid").clocks;
+    let b = load(text).expect("valid").clocks;
+    assert_eq!(a, b);
+    assert_eq!(a.clocks.len(), 2);
+    for c in &a.clocks {
+        assert!(
+            c.rate.abs() <= 50.0 && (0.0..=2.0).contains(&c.offset),
+            "{c:?}"
+        );
+    }
+    assert_ne!(a.clocks[0], a.clocks[1]);
+    let other = load(&text.replace("seed = 9", "seed = 10"))
+        .expect("valid")
+        .clocks;
+    assert_ne!(a, other);
+    let given = load(&format!(
+        "{text}[[clocks.module]]\nid = \"b\"\nppm = -100.0\n"
+    ))
+    .expect("valid")
+    .clocks;
+    assert_eq!(given.clocks[0], a.clocks[0]);
+    assert_eq!(given.clocks[1].rate, -100.0);
+    assert_eq!(given.clocks[1].offset, a.clocks[1].offset);
+}
+
+#[test]
+fn bad_firmware_and_clocks_sections_name_the_field() {
+    let base = "robot = \"bot.toml\"\nduration = 1.0\n";
+    let cases = [
+        (
+            "[firmware]\nparent_state = \"guess\"\n",
+            "firmware.parent_state",
+        ),
+        ("[firmware]\nparent = \"hold\"\n", "parent"),
+        ("[clocks]\nppm = -1.0\n", "'clocks.ppm'"),
+        ("[clocks]\nppm = 1e6\n", "'clocks.ppm'"),
+        ("[clocks]\noffset = nan\n", "'clocks.offset'"),
+        ("[clocks]\ndrift = 3.0\n", "drift"),
+        ("[[clocks.module]]\nid = \"zz\"\n", "'clocks.module.id'"),
+        (
+            "[[clocks.module]]\nid = \"a\"\n[[clocks.module]]\nid = \"a\"\n",
+            "'clocks.module.id'",
+        ),
+        (
+            "[[clocks.module]]\nid = \"a\"\nppm = 20000.0\n",
+            "'clocks.module.ppm'",
+        ),
+        (
+            "[[clocks.module]]\nid = \"b\"\noffset = -1.0\n",
+            "'clocks.module.offset'",
+        ),
+    ];
+    for (section, needle) in cases {
+        let text = format!("{base}{section}");
+        let e = load(&text).expect_err(&text).to_string();
+        assert!(e.contains(needle) && e.contains("s.toml"), "{text}: {e}");
+    }
+}
