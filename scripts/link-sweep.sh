@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The link sweep: latency 0-200 ms x loss 0-50 %, independent and bursty, 3 seeds per cell,
+# The link sweep: parent-state policy x clock error x loss model x loss x latency 0-300 ms, and
+# Powell learning online under some of the links (experiments/link-sweep.toml),
 # in-process simulations on every core. Writes results.csv, report.md and PNG/SVG heatmaps.
 #   scripts/link-sweep.sh [SWEEP.toml] [OUT]     (default experiments/link-sweep.toml)
 set -euo pipefail

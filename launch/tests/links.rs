@@ -260,9 +260,8 @@ fn a_tiny_sweep_writes_its_csv_report_and_plots() {
             "{metric}.svg"
         );
     }
-    // The plain cell locks with hold's lag of 1.5 ticks (omega 1.5 T = 0.047 rad; the snake's
-    // gait keeps its limit cycle to well under 1e-3 rad of it), and loss is measured near its
-    // setting.
+    // The plain cell locks with hold's lag of 1.5 ticks (omega 1.5 T = 0.047 rad; settled, each
+    // coupling of the snake is within 2e-4 rad of it), and loss is measured near its setting.
     let plain = &results[0];
     assert_eq!((plain.cell.latency, plain.cell.loss), (0.0, 0.0));
     let lag = std::f64::consts::PI * 0.015;

@@ -43,3 +43,53 @@ fn yamor_run_and_yamor_sim_with_lossy_late_bursty_links_give_bit_identical_telem
     assert_eq!(broadcast, read(&run_dir, "broadcast.toml"));
     assert!(!broadcast.contains("resends = 0\n"), "{broadcast}");
 }
+
+/// Every policy with per-module clocks (drawn and given) and late, lossy links: `yamor run`
+/// (every module its own process, each reading its clock from the run directory's scenario) and
+/// `yamor sim` agree bit for bit, and both record the policy and the clocks.
+#[test]
+fn yamor_run_and_yamor_sim_agree_bit_for_bit_with_module_clocks_under_every_policy() {
+    let mut sandbox = Sandbox::new();
+    for policy in ["hold", "extrapolate-local", "extrapolate-synced"] {
+        let scenario = sandbox.scenario(
+            &format!("clocks-{policy}"),
+            "snake",
+            &format!(
+                "duration = 2.0\nseed = 3\n\
+                 [link]\nlatency = 40.0\nloss = 0.1\nburst = {{ p = 0.05, r = 0.3 }}\n\
+                 [firmware]\nparent_state = \"{policy}\"\n\
+                 [clocks]\nppm = 80.0\noffset = 0.5\n\
+                 [[clocks.module]]\nid = \"s2\"\nppm = -100.0\n"
+            ),
+        );
+        let s = scenario.to_str().expect("utf-8");
+        let (sim_dir, run_dir) = (
+            sandbox.path(&format!("sim-{policy}")),
+            sandbox.path(&format!("run-{policy}")),
+        );
+        let sim = sandbox.yamor(&["sim", s, "--out", sim_dir.to_str().expect("utf-8")], LONG);
+        assert!(sim.status.success(), "{}", text(&sim));
+        let run = sandbox.yamor(&["run", s, "--out", run_dir.to_str().expect("utf-8")], LONG);
+        assert!(run.status.success(), "{}", text(&run));
+        let read = |dir: &std::path::Path, name: &str| {
+            std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+        };
+        let (a, b) = (
+            read(&sim_dir, "telemetry.csv"),
+            read(&run_dir, "telemetry.csv"),
+        );
+        assert_eq!(a.lines().count(), 201, "header and 200 ticks");
+        assert!(
+            a == b,
+            "{policy}: yamor run and yamor sim differ with clocks on"
+        );
+        let recorded = read(&run_dir, "scenario.toml");
+        assert!(
+            recorded.contains(&format!("parent_state = \"{policy}\"")),
+            "{recorded}"
+        );
+        let clocks = read(&run_dir, "clocks.toml");
+        assert_eq!(clocks, read(&sim_dir, "clocks.toml"));
+        assert!(clocks.contains("ppm = -100.0"), "{clocks}");
+    }
+}

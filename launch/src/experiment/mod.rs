@@ -11,6 +11,7 @@
 //!   the phase error against latency, with the analytic predictions;
 //! - [`powell`]: online optimisation under a link (the sweep's `[powell]` section).
 
+pub mod cell;
 pub mod jobs;
 pub mod lines;
 pub mod metrics;

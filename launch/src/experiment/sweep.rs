@@ -25,6 +25,7 @@
 //! chain that loses every message in the bad state: r = 1 / burst_length and
 //! p = loss * r / (1 - loss).
 
+pub use super::cell::{Cell, cell_spec};
 use super::metrics::PhaseLock;
 use crate::executor::{Executor, ExecutorError, ExecutorKind, SlurmOptions, Work};
 use crate::simulation::{SimConfig, Simulation};
@@ -32,7 +33,7 @@ use indicatif::ProgressBar;
 use physics_server::summary::{Summary, TrackRecorder};
 use protocol::Robot;
 use protocol::clock::{FirmwareTiming, ParentState};
-use protocol::link::{GilbertElliott, LinkPlan, LinkSpec};
+use protocol::link::LinkPlan;
 use protocol::scenario::ClocksSection;
 use serde::{Deserialize, Serialize};
 use std::ffi::OsString;
@@ -181,57 +182,6 @@ pub enum SweepError {
     },
 }
 
-/// One cell of the grid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cell {
-    /// Parent-state policy.
-    pub policy: ParentState,
-    /// Clock error bound, ppm.
-    pub ppm: f64,
-    /// Loss model.
-    pub variant: Variant,
-    /// Mean burst length of the bursty variant, messages (1 for independent loss).
-    pub burst_length: f64,
-    /// Latency, ms.
-    pub latency: f64,
-    /// Long-run loss rate.
-    pub loss: f64,
-    /// Every link's spec.
-    pub spec: LinkSpec,
-}
-
-impl Cell {
-    /// The loss model as written in tables and names: `independent` or `bursty<length>`.
-    pub fn model(&self) -> String {
-        match self.variant {
-            Variant::Independent => "independent".into(),
-            Variant::Bursty => format!("bursty{}", self.burst_length),
-        }
-    }
-
-    /// A file-safe name of the cell:
-    /// `<policy>-ppm<ppm>-<model>-latency<ms>ms-loss<rate>`.
-    pub fn name(&self) -> String {
-        format!(
-            "{}-ppm{}-{}-latency{}ms-loss{}",
-            self.policy,
-            self.ppm,
-            self.model(),
-            self.latency,
-            self.loss
-        )
-    }
-
-    /// Whether `other` is in the same panel of the report and the plots (same policy, clock
-    /// error and loss model).
-    pub fn same_panel(&self, other: &Cell) -> bool {
-        self.policy == other.policy
-            && self.ppm == other.ppm
-            && self.variant == other.variant
-            && self.burst_length == other.burst_length
-    }
-}
-
 /// A validated sweep with its robot.
 #[derive(Debug, Clone)]
 pub struct Sweep {
@@ -377,31 +327,6 @@ impl Sweep {
             }
         }
         Ok(Sweep { file, robot, cells })
-    }
-}
-
-/// The link spec of a cell.
-pub fn cell_spec(variant: Variant, latency: f64, jitter: f64, loss: f64, burst: f64) -> LinkSpec {
-    let base = LinkSpec {
-        latency,
-        jitter,
-        ..LinkSpec::default()
-    };
-    match variant {
-        Variant::Independent => LinkSpec { loss, ..base },
-        Variant::Bursty if loss > 0.0 => {
-            let r = 1.0 / burst;
-            LinkSpec {
-                burst: Some(GilbertElliott {
-                    p: (loss * r / (1.0 - loss)).min(1.0),
-                    r,
-                    loss_good: 0.0,
-                    loss_bad: 1.0,
-                }),
-                ..base
-            }
-        }
-        Variant::Bursty => base,
     }
 }
 
