@@ -81,7 +81,7 @@ impl ModuleSession {
     /// Module `me` of `scenario`'s robot; `None` if the robot has no such module.
     pub fn new(scenario: &Scenario, me: ModuleIndex) -> Option<ModuleSession> {
         let robot = Arc::new(scenario.robot.clone());
-        let firmware = Firmware::for_robot(&robot, me, scenario.file.seed)?;
+        let firmware = Firmware::for_robot(&robot, me, scenario.file.seed, &scenario.timing())?;
         Some(ModuleSession {
             inbox: ModuleInbox::new(&robot, me, &scenario.links),
             robot,

@@ -7,11 +7,13 @@
 //! - [`names`]: who sent a message ([`names::Sender`]) and what a process is called
 //!   ([`names::ProcessName`]), built and read in one place.
 //! - [`units`]: the CPG's fixed constants (paper Table I).
+//! - [`clock`]: module clocks and the firmware's parent-state policy.
 //! - [`scenario`]: what a run is; [`bus`]: the iceoryx2 bus; [`link`]: the Bluetooth link model.
 
 pub mod atomic;
 #[cfg(feature = "bus")]
 pub mod bus;
+pub mod clock;
 pub mod fault;
 pub mod geometry;
 pub mod link;

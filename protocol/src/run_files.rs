@@ -22,6 +22,8 @@ pub enum RunFile {
     World,
     /// `world.csv`: each change of the world, at its tick.
     WorldChanges,
+    /// `clocks.toml`: every module's clock as drawn (rate error, start offset).
+    Clocks,
     /// `telemetry.csv`: one row per 10 ms tick.
     Telemetry,
     /// `poses.csv`: every part's world pose at the scenario's pose rate.
@@ -61,6 +63,7 @@ impl RunFile {
             RunFile::Robot => "robot.toml",
             RunFile::World => "world.toml",
             RunFile::WorldChanges => "world.csv",
+            RunFile::Clocks => "clocks.toml",
             RunFile::Telemetry => "telemetry.csv",
             RunFile::Poses => "poses.csv",
             RunFile::Summary => "summary.toml",

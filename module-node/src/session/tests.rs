@@ -58,7 +58,7 @@ fn a_restarted_process_is_silent_until_its_start_and_begins_from_what_the_bus_ke
     history.keep_state(parent, 7, state(parent as u32, 7, 0.7));
     let mut inbox = history.fresh_inbox(&s.robot, me, &s.links, FailedSet::default());
     let robot = Arc::new(s.robot.clone());
-    let mut firmware = Firmware::for_robot(&robot, me, s.file.seed)
+    let mut firmware = Firmware::for_robot(&robot, me, s.file.seed, &s.timing())
         .expect("module")
         .starting_at(8);
     assert_eq!(out, inbox.step(&mut firmware, 8));
