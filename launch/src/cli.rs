@@ -109,7 +109,8 @@ Example:
         after_help = "\
 Examples:
   yamor experiment table2 --seeds 2 --minutes 5                 Table II, Fig. 4-6: a quick look
-  yamor experiment link-sweep experiments/tiny-sweep.toml       Bluetooth latency x loss, 2 x 2"
+  yamor experiment link-sweep experiments/tiny-sweep.toml       Bluetooth latency x loss, 2 x 2
+  yamor experiment sensitivity --seeds 1 --minutes 2            Table II over stall torque x friction"
     )]
     Experiment(ExperimentCommand),
     /// One task of an experiment in this process, as a Slurm array task runs it
@@ -277,6 +278,47 @@ Examples:
   yamor experiment table2 --seeds 2 --minutes 5 --out runs/table2-quick    a quick look
   yamor experiment table2 --out runs/table2                                3 x 10 runs of 60 min")]
     Table2(Table2Args),
+    /// Rows of Table II (random start and failure) over a grid of world parameters (stall
+    /// torque x friction by default), few seeds and minutes each: which physical parameter
+    /// moves the speeds towards the paper's; writes runs.csv, cells.csv, report.md, heatmaps.
+    #[command(after_help = "\
+Examples:
+  yamor experiment sensitivity --out runs/sensitivity                 4 x 3 cells, 2 seeds, 10 min
+  yamor experiment sensitivity --seeds 1 --minutes 2 --jobs 2         a quick look
+  yamor experiment sensitivity --resume runs/sensitivity              go on where it stopped
+  yamor experiment sensitivity --resume runs/sensitivity --report-only   the outputs so far
+Axes: any numeric field of [world] (friction, gravity, body_mass_fraction, contact_hz,
+servo.stall_torque, servo.no_load_speed, servo.stiffness, servo.damping).")]
+    Sensitivity(SensitivityArgs),
+}
+
+/// `yamor experiment sensitivity`.
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// The sensitivity file (robot, rows, seeds, minutes, the grid's axes).
+    #[arg(default_value = "experiments/sensitivity.toml")]
+    pub file: PathBuf,
+    /// Runs per row and cell (seeds 1 to N), instead of the file's.
+    #[arg(long)]
+    pub seeds: Option<u64>,
+    /// Simulated minutes per run at most, instead of the file's.
+    #[arg(long)]
+    pub minutes: Option<f64>,
+    /// Output directory; default runs/sensitivity-<unix time>.
+    #[arg(long, conflicts_with = "resume")]
+    pub out: Option<PathBuf>,
+    /// Go on with the grid in this directory: the runs whose directories are complete stay.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// With --resume: run nothing, write the CSVs, report and heatmaps from the runs complete
+    /// so far (of a grid still running or stopped).
+    #[arg(long, requires = "resume")]
+    pub report_only: bool,
+    /// Simulations run in parallel; default the number of cores.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub executor: ExecutorArgs,
 }
 
 /// `yamor experiment table2`.

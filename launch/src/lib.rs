@@ -8,7 +8,8 @@
 //! - [`bench`]: the speed measurements behind `yamor bench`; [`accuracy`]: its accuracy harness
 //!   (`yamor bench --accuracy`).
 //! - [`experiment`]: `yamor experiment link-sweep`, the CPG under emulated latency and loss, and
-//!   `yamor experiment table2`, the paper's Table II and Fig. 4-6.
+//!   `yamor experiment table2`, the paper's Table II and Fig. 4-6, and `yamor experiment
+//!   sensitivity`, Table II's rows over a grid of world parameters.
 //! - [`cli`]: the command line; [`console`]: logs and progress on stderr; [`outcome`]: the
 //!   last lines of a run.
 //! - [`executor`]: where an experiment's runs execute: local threads or Slurm job arrays, and

@@ -42,6 +42,7 @@ fn main() -> std::process::ExitCode {
         Command::Export(args) => export(args),
         Command::Experiment(ExperimentCommand::LinkSweep(args)) => link_sweep(args),
         Command::Experiment(ExperimentCommand::Table2(args)) => table2(args),
+        Command::Experiment(ExperimentCommand::Sensitivity(args)) => sensitivity(args),
         Command::Task(args) => task(args),
     };
     match result {
@@ -546,6 +547,37 @@ fn table2(args: launch::cli::Table2Args) -> Result<()> {
         runs.len(),
         wall / simulated.max(1e-9),
         run_walls / wall.max(1e-9),
+        out.display()
+    );
+    Ok(())
+}
+
+fn sensitivity(args: launch::cli::SensitivityArgs) -> Result<()> {
+    use launch::experiment::sensitivity::{Sensitivity, run_sensitivity};
+    let context = || format!("yamor experiment sensitivity {}", args.file.display());
+    let grid = Sensitivity::load(&args.file)
+        .and_then(|g| g.with(args.seeds, args.minutes))
+        .with_context(context)?;
+    let resume = args.resume.is_some();
+    let out = (args.resume.or(args.out)).unwrap_or_else(|| timestamped("sensitivity"));
+    let (kind, slurm) = (args.executor.executor, args.executor.slurm());
+    let jobs = jobs_or_cores(args.jobs)?;
+    let (file_kind, file_slurm) = (grid.file.executor, grid.file.slurm.as_ref());
+    let executor =
+        Executor::choose(file_kind, file_slurm, kind, &slurm, jobs).with_context(context)?;
+    let started = std::time::Instant::now();
+    let progress = runs_bar("sensitivity");
+    let how = (resume, args.report_only);
+    let runs = run_sensitivity(&grid, &out, &executor, how, progress.bar());
+    progress.finish();
+    let runs = runs.with_context(context)?;
+    let simulated: f64 = runs.iter().flatten().map(|r| r.summary.minutes).sum();
+    println!(
+        "{} cells, {} runs in {:.0} s wall ({simulated:.0} simulated minutes); runs.csv, \
+         cells.csv, report.md and the heatmaps in {}",
+        runs.len(),
+        runs.iter().map(Vec::len).sum::<usize>(),
+        started.elapsed().as_secs_f64(),
         out.display()
     );
     Ok(())

@@ -1,6 +1,6 @@
 //! `yamor task KIND OUT --index I`: one task of an experiment in its own process, as a Slurm
 //! array task runs it (hidden from `yamor --help`). It loads what the driver left in `OUT`
-//! (the table2 or sweep file as run, or the GA's spec and the generation's genomes), runs the
+//! (the table2, sweep or sensitivity file as run, or the GA's spec and the generation's genomes), runs the
 //! task and writes its shard. A run's own failure is written into the shard (exit 0: running it
 //! again would fail the same way); anything else exits non-zero without a shard, so that the
 //! driver submits the task again.
@@ -15,6 +15,8 @@ pub enum TaskKind {
     Table2,
     /// One run of `yamor experiment link-sweep` (OUT/sweep.toml).
     LinkSweep,
+    /// One run of `yamor experiment sensitivity` (OUT/sensitivity.toml).
+    Sensitivity,
     /// A batch of genomes of one generation of `yamor evolve` (OUT/spec.toml and
     /// OUT/slurm/generation-NNN/genomes.postcard).
     Evolve,
@@ -73,6 +75,11 @@ pub fn run(
             let sweep = crate::experiment::Sweep::load(&out.join("sweep.toml"))
                 .map_err(|e| TaskError::Load(e.to_string()))?;
             let work = crate::experiment::sweep::SweepWork::new(&sweep, Some(&out));
+            run_one(&work, index)
+        }
+        TaskKind::Sensitivity => {
+            let work = crate::experiment::sensitivity::work::SensitivityWork::load(&out)
+                .map_err(|e| TaskError::Load(e.to_string()))?;
             run_one(&work, index)
         }
         TaskKind::Evolve => {

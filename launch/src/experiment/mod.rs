@@ -1,7 +1,9 @@
 //! Experiments over many in-process runs, executed by an [`Executor`] (threads here, [`jobs`],
 //! or Slurm job arrays: [`crate::executor`]):
 //! - `yamor experiment link-sweep`, the CPG and the gait under emulated Bluetooth latency and loss;
-//! - `yamor experiment table2` ([`table2`]), the paper's Table II and its figures.
+//! - `yamor experiment table2` ([`table2`]), the paper's Table II and its figures;
+//! - `yamor experiment sensitivity` ([`sensitivity`]), Table II's rows over a grid of world
+//!   parameters, with heatmaps ([`heatmap`]).
 //!
 //! The link sweep:
 //! - [`sweep`]: the sweep file, its grid of link settings, and its runs as an executor's work
@@ -9,10 +11,12 @@
 //! - [`metrics`]: what one run measured (phase-lock error, time to lock, speed);
 //! - [`output`]: `results.csv` and `report.md`; [`plot`]: heatmaps as PNG and SVG.
 
+pub mod heatmap;
 pub mod jobs;
 pub mod metrics;
 pub mod output;
 pub mod plot;
+pub mod sensitivity;
 pub mod sweep;
 pub mod table2;
 

@@ -2,6 +2,7 @@
 //! the same picture in both: titles, axis labels and the value in every cell (the PNG's text in
 //! the embedded DejaVu Sans, see [`crate::plot::register_fonts`]).
 
+use super::heatmap::color;
 use super::output::{METRICS, Metric};
 use super::sweep::{CellResult, Sweep, SweepError};
 use crate::plot::{FONT, register_fonts, write_rgb_png};
@@ -12,27 +13,6 @@ use std::path::Path;
 
 const PANEL: (u32, u32) = (440, 400);
 const MARGIN: (i32, i32, i32, i32) = (70, 60, 20, 60); // left, top, right, bottom
-
-/// Dark blue (low) to yellow (high), by `t` in [0, 1].
-fn color(t: f64) -> RGBColor {
-    const STOPS: [(f64, (f64, f64, f64)); 4] = [
-        (0.0, (68.0, 1.0, 84.0)),
-        (0.33, (49.0, 104.0, 142.0)),
-        (0.66, (53.0, 183.0, 121.0)),
-        (1.0, (253.0, 231.0, 37.0)),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let i = STOPS.iter().rposition(|s| s.0 <= t).unwrap_or(0).min(2);
-    let (t0, a) = STOPS[i];
-    let (t1, b) = STOPS[i + 1];
-    let u = (t - t0) / (t1 - t0);
-    let mix = |x: f64, y: f64| (x + (y - x) * u).round() as u8;
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
 
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,

@@ -25,13 +25,19 @@ pub struct Table2Work {
 }
 
 impl Table2Work {
-    /// The runs of `table` into `out`.
+    /// The runs of `table` into `out`: every row.
     pub fn new(table: Table2, out: &Path) -> Result<Table2Work, Table2Error> {
+        Table2Work::of_rows(table, out, &Row::ALL)
+    }
+
+    /// The runs of `rows` of `table` into `out` (`yamor experiment sensitivity` runs some rows
+    /// per cell of its grid).
+    pub fn of_rows(table: Table2, out: &Path, rows: &[Row]) -> Result<Table2Work, Table2Error> {
         let absolute_out = std::path::absolute(out).map_err(|e| Table2Error::Write {
             path: out.to_path_buf(),
             message: e.to_string(),
         })?;
-        let runs = Row::ALL
+        let runs = rows
             .iter()
             .flat_map(|&row| table.seeds().map(move |seed| (row, seed)))
             .collect();
