@@ -380,3 +380,112 @@ fn the_replay_page_plays_in_headless_chromium_steps_to_a_time_and_draws_the_robo
         "{warm} robot-coloured pixels in the screenshot"
     );
 }
+
+/// A short run on rough ground that tilts during the run: `yamor render` draws the relief (its
+/// shaded ramp appears in the strip), the replay page draws it without script errors, and the
+/// MCAP scene carries a `ground` entity at the start and again at the slope change.
+#[test]
+fn a_run_on_a_tilting_rough_ground_is_drawn_rendered_and_exported_with_its_ground() {
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("viewer-terrain");
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).expect("dir");
+    let scenario = tmp.join("rough.toml");
+    let robot = repo().join("robots/snake.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "robot = {:?}\nduration = 2.0\nseed = 1\n[world]\nsolver = \"fast\"\n\
+             [world.terrain]\nkind = \"rough\"\namplitude = 0.01\nwavelength = 0.3\n\
+             extent = 4.0\nslope = 5.0\n[[world.change]]\ntime = 1.0\n\
+             terrain = {{ slope = 10.0, slope_direction = 90.0 }}\n",
+            robot.to_str().expect("utf-8")
+        ),
+    )
+    .expect("scenario");
+    let dir = tmp.join("run");
+    let d = dir.to_str().expect("utf-8");
+    yamor(
+        &["sim", scenario.to_str().expect("utf-8"), "--out", d],
+        Duration::from_secs(120),
+    );
+    yamor(&["render", d, "--frames", "2"], Duration::from_secs(120));
+    let strip = std::fs::read(dir.join("strip.png")).expect("strip.png");
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(strip));
+    decoder.set_transformations(png::Transformations::IDENTITY);
+    let mut reader = decoder.read_info().expect("png");
+    let mut pixels = vec![0; reader.output_buffer_size().expect("size")];
+    let info = reader.next_frame(&mut pixels).expect("frame");
+    let ramp = yamor_viewer::palette::GROUND_RAMP;
+    let relief = pixels[..info.buffer_size()]
+        .iter()
+        .filter(|&&p| (ramp..ramp + yamor_viewer::palette::SHADES).contains(&p))
+        .count();
+    assert!(
+        relief > pixels.len() / 10,
+        "{relief} of {} strip pixels show the relief",
+        pixels.len()
+    );
+
+    let page = tmp.join("view.html");
+    yamor(
+        &["view", d, "--out", page.to_str().expect("utf-8")],
+        Duration::from_secs(60),
+    );
+    let dom = tmp.join("dom.html");
+    chromium(
+        &format!("file://{}#t=1.5", page.display()),
+        &["--dump-dom".to_string()],
+        &dom,
+    );
+    let dom = std::fs::read_to_string(&dom).expect("dumped DOM");
+    let status = |name: &str| attribute(&dom, "<pre id=\"status\"", name);
+    assert_eq!(
+        status("data-rendered").as_deref(),
+        Some("1"),
+        "the page drew"
+    );
+    assert_eq!(
+        status("data-errors").as_deref(),
+        Some("0"),
+        "script errors: {:?}",
+        dom.find("id=\"status\"")
+            .map(|i| &dom[i..(i + 400).min(dom.len())])
+    );
+    let faces: usize = status("data-faces")
+        .and_then(|f| f.parse().ok())
+        .expect("face count");
+    assert!(faces >= 10, "{faces} faces drawn");
+
+    let mcap = tmp.join("run.mcap");
+    yamor(
+        &[
+            "export",
+            d,
+            "--mcap",
+            "--out",
+            mcap.to_str().expect("utf-8"),
+        ],
+        Duration::from_secs(60),
+    );
+    let bytes = std::fs::read(&mcap).expect("mcap");
+    let mut grounds = Vec::new();
+    for message in mcap::MessageStream::new(&bytes).expect("stream") {
+        let message = message.expect("message");
+        if message.channel.topic == "/scene" {
+            let value: serde_json::Value = serde_json::from_slice(&message.data).expect("json");
+            if value["entities"][1]["id"] == "ground" {
+                let triangles = value["entities"][1]["triangles"][0]["points"]
+                    .as_array()
+                    .map_or(0, Vec::len);
+                grounds.push((message.log_time, triangles));
+            }
+        }
+    }
+    assert_eq!(grounds.len(), 2, "{grounds:?}");
+    assert_eq!(grounds[0].0, 0);
+    assert_eq!(
+        grounds[1].0, 1_000_000_000,
+        "the ground turns at the change"
+    );
+    assert!(grounds[0].1 > 600, "{} ground points", grounds[0].1);
+}

@@ -39,7 +39,7 @@ pub(crate) fn to_rapier(pose: &Isometry3<f64>) -> Pose {
     )
 }
 
-/// Fills an empty world with the ground and the robot.
+/// Fills an empty world with the ground (`crate::terrain`) and the robot.
 pub(crate) fn assemble(
     world: &mut PhysicsWorld,
     layout: &Layout,
@@ -47,12 +47,7 @@ pub(crate) fn assemble(
 ) -> Assembly {
     let friction = config.friction as f32;
     if config.ground {
-        world.insert(
-            RigidBodyBuilder::fixed(),
-            ColliderBuilder::new(SharedShape::halfspace(Vector::Z))
-                .friction(friction)
-                .restitution(0.0),
-        );
+        crate::terrain::insert_ground(world, &config.terrain.relief, friction);
     }
 
     // Rigid bodies: 0 is the root's body, 1 + i the lever of module i.

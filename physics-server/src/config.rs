@@ -104,8 +104,14 @@ pub struct WorldConfig {
     /// Natural frequency of the contact constraints against the ground, Hz. Rapier's default is
     /// 60 Hz; the dependency notes measured under 0.2 mm ground penetration at 120-240 Hz.
     pub ground_contact_hz: f64,
-    /// Put the ground plane in the world (servo tests without contacts turn it off).
+    /// Put the ground in the world (servo tests without contacts turn it off).
     pub ground: bool,
+    /// The ground: its relief and slope (default flat and level, today's ground). A slope turns
+    /// gravity ([`protocol::scenario::Terrain::up`]): every pose is in the ground's frame.
+    pub terrain: protocol::scenario::Terrain,
+    /// Where the root module's frame starts in the ground plane, m (the origin in every run;
+    /// tests place a robot elsewhere on a relief). The robot is lifted onto the ground there.
+    pub start: [f64; 2],
     /// Hold the root module's body fixed in space (servo tests and benchmarks, not locomotion).
     pub fixed_root: bool,
     /// The servo of every module.
@@ -128,6 +134,8 @@ impl Default for WorldConfig {
             collision_shrink: 0.25e-3,
             ground_contact_hz: 120.0,
             ground: true,
+            terrain: protocol::scenario::Terrain::default(),
+            start: [0.0, 0.0],
             fixed_root: false,
             servo: ServoConfig::default(),
         }
@@ -164,6 +172,9 @@ impl WorldConfig {
             s.stiffness = servo.stiffness.unwrap_or(s.stiffness);
             s.damping = servo.damping.unwrap_or(s.damping);
         }
+        if let Some(terrain) = &section.terrain {
+            config.terrain = terrain.terrain();
+        }
         config
     }
 
@@ -195,6 +206,7 @@ impl WorldConfig {
                 stiffness: Some(self.servo.stiffness),
                 damping: Some(self.servo.damping),
             }),
+            terrain: Some(self.terrain.to_section()),
             changes: changes.to_vec(),
         }
     }
@@ -246,6 +258,10 @@ impl WorldConfig {
             });
         }
         positive("ground_contact_hz", self.ground_contact_hz)?;
+        finite("terrain.slope", self.terrain.slope)?;
+        finite("terrain.slope_direction", self.terrain.slope_direction)?;
+        finite("start", self.start[0])?;
+        finite("start", self.start[1])?;
         self.servo.validate()
     }
 }

@@ -123,6 +123,13 @@ impl ServerCore {
             if let Some(gravity) = change.gravity {
                 self.world.set_gravity(gravity);
             }
+            if change.slope.is_some() || change.slope_direction.is_some() {
+                let terrain = self.world.config().terrain;
+                self.world.set_slope(
+                    change.slope.unwrap_or(terrain.slope),
+                    change.slope_direction.unwrap_or(terrain.slope_direction),
+                );
+            }
             self.row.world_changes.push(change);
         }
         self.row.tick = self.tick;

@@ -22,7 +22,9 @@
 //!   `servo.rs` for how this becomes one implicit rapier motor row per step).
 //! - **World**: `z` up, gravity 9.81 m/s^2 along `-z`, the ground a half-space `z <= 0` with
 //!   friction 1.0. The robot starts with the root frame at the origin (identity orientation),
-//!   every joint at its initial angle, lifted so its lowest point is at `z = 0`.
+//!   every joint at its initial angle, lifted so its lowest point is at `z = 0`. A scenario's
+//!   `[world.terrain]` gives a relief (a heightfield or steps, `terrain.rs`; the robot is lifted
+//!   onto it) and a slope, which turns gravity: every pose is then in the ground's frame.
 //! - **Numerics**: 2 rapier steps of 5 ms per tick, 5 solver substeps (1 ms) per step, 6
 //!   Gauss-Seidel sweeps per substep, ground contacts at 120 Hz. Single-threaded and free of
 //!   hash-map iteration: same inputs give bit-identical trajectories in one process.
@@ -42,6 +44,7 @@ pub mod records;
 mod servo;
 pub mod summary;
 pub mod telemetry;
+mod terrain;
 mod world;
 
 pub use config::{ServoConfig, WorldConfig};

@@ -15,7 +15,7 @@ pub const TELEMETRY_FILE: &str = "telemetry.csv";
 /// The pose file's name in a run directory.
 pub const POSES_FILE: &str = "poses.csv";
 /// The world changes' file in a run directory: `tick,t,field,value`, one row per field a
-/// `[[world.change]]` set, written when the change is applied (absent when none was).
+/// `[[world.change]]` set (`friction`, `gravity`, `terrain.slope`, `terrain.slope_direction`), written when the change is applied (absent when none was).
 pub const WORLD_FILE: &str = "world.csv";
 
 /// A record file could not be written.
@@ -104,7 +104,12 @@ impl TickRecords {
         };
         let mut text = String::new();
         for change in &row.world_changes {
-            let fields = [("friction", change.friction), ("gravity", change.gravity)];
+            let fields = [
+                ("friction", change.friction),
+                ("gravity", change.gravity),
+                ("terrain.slope", change.slope),
+                ("terrain.slope_direction", change.slope_direction),
+            ];
             for (field, value) in fields {
                 if let Some(value) = value {
                     text.push_str(&format!("{},{},{field},{value}\n", row.tick, row.time));

@@ -5,6 +5,7 @@ use crate::config::WorldConfig;
 use crate::error::BuildError;
 use crate::layout::layout;
 use crate::servo::{Setpoint, limp_command, locked_command, motor_command};
+use crate::terrain::place;
 use protocol::pose::Pose;
 use rapier3d::math::{Mat3, Pose3};
 use rapier3d::prelude::*;
@@ -19,7 +20,8 @@ struct Servo {
     locked: Option<f64>,
 }
 
-/// A YaMoR robot in a rapier world with flat ground, stepped one 10 ms tick at a time.
+/// A YaMoR robot in a rapier world on its ground ([`WorldConfig::terrain`]), stepped one 10 ms
+/// tick at a time. Every pose is in the ground's frame: `z` along the normal of its slope.
 ///
 /// Same robot, same configuration and same setpoints give bit-identical trajectories within a
 /// process: nothing here iterates a hash map, and rapier runs single-threaded.
@@ -46,9 +48,12 @@ impl RobotWorld {
     /// its module's initial angle), every servo holding that angle.
     pub fn build(robot: &protocol::Robot, config: &WorldConfig) -> Result<RobotWorld, BuildError> {
         config.validate()?;
-        let layout = layout(robot, config.collision_shrink)?;
+        let mut layout = layout(robot, config.collision_shrink)?;
+        if config.ground {
+            place(&mut layout, &config.terrain.relief, config.start);
+        }
         let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -config.gravity as f32);
+        world.gravity = gravity(config);
         let params = &mut world.integration_parameters;
         params.dt = config.dt() as f32;
         params.num_solver_iterations = config.substeps as usize;
@@ -114,13 +119,27 @@ impl RobotWorld {
         self.config.friction = friction;
     }
 
-    /// Sets the gravitational acceleration, m/s^2, pointing along `-z`.
+    /// Sets the gravitational acceleration, m/s^2, pointing down the slope's vertical
+    /// (`-z` on level ground).
     pub fn set_gravity(&mut self, gravity: f64) {
         if !gravity.is_finite() {
             return;
         }
-        self.world.gravity = Vector::new(0.0, 0.0, -gravity as f32);
         self.config.gravity = gravity;
+        self.world.gravity = self::gravity(&self.config);
+    }
+
+    /// Tilts the ground: slope `slope` (degrees) climbing towards `direction` (degrees from
+    /// `+x`). The ground's colliders stay where they are; gravity turns
+    /// ([`protocol::scenario::Terrain::up`]), which is the same physics as the ground turning
+    /// about the robot, and can happen between any two steps.
+    pub fn set_slope(&mut self, slope: f64, direction: f64) {
+        if !slope.is_finite() || !direction.is_finite() {
+            return;
+        }
+        self.config.terrain.slope = slope;
+        self.config.terrain.slope_direction = direction;
+        self.world.gravity = gravity(&self.config);
     }
 
     /// Makes a module's servo limp (no drive torque; the back-EMF damping stays) or powers it
@@ -308,6 +327,21 @@ impl RobotWorld {
     pub fn physics(&self) -> &PhysicsWorld {
         &self.world
     }
+}
+
+/// Gravity in the ground's frame: `-g` along the terrain's vertical. On level ground exactly
+/// `(0, 0, -g)`, as before terrains existed.
+fn gravity(config: &WorldConfig) -> Vector {
+    let g = config.gravity;
+    if config.terrain.slope == 0.0 {
+        return Vector::new(0.0, 0.0, -g as f32);
+    }
+    let up = config.terrain.up();
+    Vector::new(
+        (-g * up[0]) as f32,
+        (-g * up[1]) as f32,
+        (-g * up[2]) as f32,
+    )
 }
 
 fn to_pose(p: &rapier3d::math::Pose) -> Pose {

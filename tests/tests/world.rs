@@ -82,10 +82,87 @@ fn a_bad_world_section_is_refused_with_the_field_named() {
             "[[world.change]]\ntime = 99.0\nfriction = 0.5\n",
             "world.change.time",
         ),
+        ("[world.terrain]\nslope = 45.0\n", "world.terrain.slope"),
+        (
+            "[world.terrain]\nkind = \"rough\"\namplitude = 1.0\n",
+            "world.terrain.amplitude",
+        ),
+        (
+            "[world.terrain]\nkind = \"steps\"\nspacing = 0.001\n",
+            "world.terrain.spacing",
+        ),
+        ("[world.terrain]\nkind = \"hills\"\n", "hills"),
+        (
+            "[[world.change]]\ntime = 1.0\nterrain = { kind = \"rough\" }\n",
+            "world.change.terrain.kind",
+        ),
     ] {
         let scenario = sandbox.scenario("bad", "snake", &format!("duration = 3.0\n{body}"));
         let out = sandbox.yamor(&["check", scenario.to_str().expect("utf-8")], LONG);
         assert!(!out.status.success(), "{body} was accepted");
         assert!(text(&out).contains(field), "{body}: {}", text(&out));
+    }
+}
+
+/// Each terrain, with a slope change during the run: `yamor run` and `yamor sim` give the same
+/// records, the change sits at its tick in world.csv, and world.toml records the terrain.
+#[test]
+fn every_terrain_gives_bit_identical_runs_and_its_slope_change_is_recorded_at_its_tick() {
+    let mut sandbox = Sandbox::new();
+    for (name, terrain, needle) in [
+        (
+            "slope",
+            "slope = 5.0\nslope_direction = 90.0",
+            "slope = 5.0",
+        ),
+        (
+            "rough",
+            "kind = \"rough\"\namplitude = 0.01\nwavelength = 0.3\nseed = 3\nextent = 4.0",
+            "kind = \"rough\"",
+        ),
+        (
+            "steps",
+            "kind = \"steps\"\nheight = 0.01\nspacing = 0.15\nextent = 4.0",
+            "kind = \"steps\"",
+        ),
+    ] {
+        let scenario = sandbox.scenario(
+            name,
+            "snake",
+            &format!(
+                "duration = 1.0\nseed = 2\n[world]\nsolver = \"fast\"\n[world.terrain]\n{terrain}\n\
+                 [[world.change]]\ntime = 0.5\nterrain = {{ slope = 8.0 }}\n"
+            ),
+        );
+        let s = scenario.to_str().expect("utf-8");
+        let (sim_dir, run_dir) = (
+            sandbox.path(&format!("{name}-sim")),
+            sandbox.path(&format!("{name}-run")),
+        );
+        let sim = sandbox.yamor(&["sim", s, "--out", sim_dir.to_str().expect("utf-8")], LONG);
+        assert!(sim.status.success(), "{name}: {}", text(&sim));
+        let run = sandbox.yamor(&["run", s, "--out", run_dir.to_str().expect("utf-8")], LONG);
+        assert!(run.status.success(), "{name}: {}", text(&run));
+        for file in ["telemetry.csv", "poses.csv", "world.csv", "world.toml"] {
+            assert!(
+                read(&sim_dir, file) == read(&run_dir, file),
+                "{name}: {file}: yamor run and yamor sim differ"
+            );
+        }
+        let world = read(&sim_dir, "world.csv");
+        assert_eq!(
+            world.lines().collect::<Vec<_>>(),
+            ["tick,t,field,value", "50,0.5,terrain.slope,8"],
+            "{name}: {world}"
+        );
+        let recorded = read(&sim_dir, "world.toml");
+        assert!(
+            recorded.contains(needle),
+            "{name}: {needle} missing from {recorded}"
+        );
+        assert!(
+            leftovers(&run_domain(&run_dir)).is_empty(),
+            "{name}: bus resources left behind"
+        );
     }
 }

@@ -12,7 +12,11 @@
 //! depth = (p - target) . f          (larger is farther)
 //! ```
 //!
-//! with `scale` in pixels per metre; pixel `(i, j)` covers `[i, i + 1) x [j, j + 1)`.
+//! with `scale` in pixels per metre; pixel `(i, j)` covers `[i, i + 1) x [j, j + 1)`. A point of
+//! the ground's frame (where poses are recorded) is first taken to the level world by the
+//! camera's [`Camera::ground`] map (`crate::ground`: the identity on level ground).
+
+use crate::ground::Affine;
 
 /// A 3-vector, m.
 pub type V3 = [f64; 3];
@@ -67,6 +71,8 @@ pub struct Camera {
     pub right: V3,
     /// Unit vector along the screen's up (`-y` of the pixel grid).
     pub up: V3,
+    /// The map from the ground's frame to the level world the camera looks at.
+    pub ground: Affine,
 }
 
 /// A projected point: pixel coordinates and depth along the view direction, m.
@@ -105,6 +111,7 @@ impl Camera {
             forward,
             right,
             up,
+            ground: Affine::IDENTITY,
         }
     }
 
@@ -113,9 +120,24 @@ impl Camera {
         Camera { target, ..*self }
     }
 
-    /// Projects a world point, m.
+    /// The same camera on another ground, looking at the same point of the ground's frame
+    /// (`target` is taken as a point of the old ground and re-mapped).
+    pub fn on_ground(&self, ground: Affine, target: V3) -> Camera {
+        Camera {
+            ground,
+            target: ground.apply(target),
+            ..*self
+        }
+    }
+
+    /// A direction of the ground's frame in the level world (normals for shading).
+    pub fn level(&self, v: V3) -> V3 {
+        self.ground.rotate(v)
+    }
+
+    /// Projects a point of the ground's frame, m.
     pub fn project(&self, p: V3) -> Projected {
-        let d = sub(p, self.target);
+        let d = sub(self.ground.apply(p), self.target);
         Projected {
             x: f64::from(self.width) / 2.0 + self.scale * dot(d, self.right),
             y: f64::from(self.height) / 2.0 - self.scale * dot(d, self.up),

@@ -2,8 +2,8 @@
 //!
 //! The page has no external resources: the poses are embedded as JSON in a
 //! `<script type="application/json">` element and a small canvas-2D renderer (perspective
-//! projection, painter's algorithm over back-face-culled, flat-shaded box faces, a ground grid) is
-//! inline. Controls: play/pause, a time slider, a speed selector, an orbit camera (drag to turn,
+//! projection, painter's algorithm over back-face-culled, flat-shaded box faces, a ground grid or
+//! the relief's facets, tilted by the slope: `crate::ground`) is inline. Controls: play/pause, a time slider, a speed selector, an orbit camera (drag to turn,
 //! wheel to zoom) that follows the root. Beside the picture: the time, the root's ground-plane
 //! speed and, for an optimising run, the current fitness evaluation.
 //!
@@ -14,6 +14,7 @@
 //! faces drawn.
 
 use crate::evaluations::Evaluation;
+use crate::ground::recording_facets;
 use crate::recording::{Recording, part_name};
 use std::fmt::Write as _;
 
@@ -80,7 +81,9 @@ pub fn data_json(recording: &Recording, evaluations: Option<&[Evaluation]>) -> S
         }
         let _ = write!(s, "{}", round(recording.root_speed(k, SPEED_WINDOW), 5));
     }
-    let _ = write!(s, "],\"speedWindow\":{SPEED_WINDOW},\"evaluations\":");
+    let _ = write!(s, "],\"speedWindow\":{SPEED_WINDOW},\"ground\":");
+    ground_json(&mut s, recording);
+    s.push_str(",\"evaluations\":");
     match evaluations {
         None => s.push_str("null"),
         Some(list) => {
@@ -105,6 +108,55 @@ pub fn data_json(recording: &Recording, evaluations: Option<&[Evaluation]>) -> S
     }
     s.push('}');
     s
+}
+
+/// The ground: `relief` (whether there are facets to draw instead of the plane and grid),
+/// `facets` (ground frame: four corners then the normal, 15 numbers each) and `maps` (from
+/// time `t`, s, or from the start for `null`: the rows of the rotation `m` and the offset `o` to
+/// the level world, `crate::ground`).
+fn ground_json(s: &mut String, recording: &Recording) {
+    let ground = &recording.ground;
+    let _ = write!(s, "{{\"relief\":{},\"facets\":[", ground.has_relief());
+    if ground.has_relief() {
+        let facets = recording_facets(
+            ground,
+            (0..recording.frames.len()).map(|k| recording.root(k)),
+            150,
+        );
+        for (k, f) in facets.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            s.push('[');
+            for (i, v) in f.corners.iter().flatten().chain(&f.normal).enumerate() {
+                if i > 0 {
+                    s.push(',');
+                }
+                let _ = write!(s, "{}", round(*v, 5));
+            }
+            s.push(']');
+        }
+    }
+    s.push_str("],\"maps\":[");
+    for (k, (t, map)) in ground.maps.iter().enumerate() {
+        if k > 0 {
+            s.push(',');
+        }
+        let from = if t.is_finite() {
+            format!("{t}")
+        } else {
+            "null".into()
+        };
+        let m: Vec<String> = map.m.iter().flatten().map(|v| format!("{v}")).collect();
+        let o: Vec<String> = map.offset.iter().map(|v| format!("{v}")).collect();
+        let _ = write!(
+            s,
+            "{{\"t\":{from},\"m\":[{}],\"o\":[{}]}}",
+            m.join(","),
+            o.join(",")
+        );
+    }
+    s.push_str("]}");
 }
 
 fn round(v: f64, digits: i32) -> f64 {
@@ -282,35 +334,65 @@ const SCRIPT: &str = r#"'use strict';
   }
   function shade(base, k) { return 'rgb(' + Math.round(base[0] * k) + ',' + Math.round(base[1] * k) + ',' + Math.round(base[2] * k) + ')'; }
 
+  // The map from the ground's frame to the level world in force at time t.
+  function mapAt(t) {
+    var m = data.ground.maps[0];
+    data.ground.maps.forEach(function (x) { if (x.t === null || x.t <= t + 1e-9) m = x; });
+    return m;
+  }
+  var GROUND = [224, 230, 214];
+
   function draw() {
     var frame = state.frame;
-    var root = nFrames ? pose(frame, 0).pos : [0, 0, 0];
-    var target = [root[0], root[1], 0.03];
+    var map = mapAt(data.times[frame] || 0), M = map.m, O = map.o;
+    var lr = function (p) { return [M[0] * p[0] + M[1] * p[1] + M[2] * p[2], M[3] * p[0] + M[4] * p[1] + M[5] * p[2], M[6] * p[0] + M[7] * p[1] + M[8] * p[2]]; };
+    var lv = function (p) { var r = lr(p); return [r[0] + O[0], r[1] + O[1], r[2] + O[2]]; };
+    var level = data.ground.maps.length === 1 && !data.ground.relief && M[0] === 1 && M[4] === 1 && M[8] === 1;
+    var rootHere = nFrames ? pose(frame, 0).pos : [0, 0, 0];
+    var root = level ? rootHere : lv(rootHere);
+    var target = level ? [root[0], root[1], 0.03] : root;
     var v = view(target);
     ctx.fillStyle = '#f6f6f3';
     ctx.fillRect(0, 0, canvas.width, canvas.height);
+    if (data.ground.relief) {
+      // The relief: its facets within 3 m of the root, far to near, shaded by their normals.
+      var near = [];
+      data.ground.facets.forEach(function (f) {
+        var cx = (f[0] + f[6]) / 2, cy = (f[1] + f[7]) / 2;
+        if (Math.abs(cx - rootHere[0]) > 3 && Math.abs(cx - rootHere[0]) > Math.abs(f[6] - f[0])) return;
+        if (Math.abs(cy - rootHere[1]) > 3 && Math.abs(cy - rootHere[1]) > Math.abs(f[7] - f[1])) return;
+        var cam = [0, 3, 6, 9].map(function (o) { return v.toCamera(lv([f[o], f[o + 1], f[o + 2]])); });
+        var depth = cam.reduce(function (m, x) { return m + x[2]; }, 0) / 4;
+        var k = 0.45 + 0.55 * Math.max(0, dot(lr([f[12], f[13], f[14]]), LIGHT));
+        near.push({ cam: cam, depth: depth, fill: shade(GROUND, k) });
+      });
+      near.sort(function (a, b) { return b.depth - a.depth; });
+      near.forEach(function (f) { polygon(v, f.cam, f.fill, null); });
+    } else {
     // Ground: a 6 m square around the root, clipped at the near plane, with a 10 cm grid.
-    var R = 3, g = [[-R, -R], [R, -R], [R, R], [-R, R]].map(function (c) { return v.toCamera([target[0] + c[0], target[1] + c[1], 0]); });
+    var gx = rootHere[0], gy = rootHere[1];
+    var R = 3, g = [[-R, -R], [R, -R], [R, R], [-R, R]].map(function (c) { return v.toCamera(lv([gx + c[0], gy + c[1], 0])); });
     polygon(v, g, '#d6dccd', null);
     ctx.strokeStyle = '#bac2b0'; ctx.lineWidth = 1;
-    var cx = Math.round(target[0] * 10) / 10, cy = Math.round(target[1] * 10) / 10;
+    var cx = Math.round(gx * 10) / 10, cy = Math.round(gy * 10) / 10;
     for (var k = -15; k <= 15; k++) {
       var o = k * 0.1;
       [[[cx + o, cy - 1.5, 0], [cx + o, cy + 1.5, 0]], [[cx - 1.5, cy + o, 0], [cx + 1.5, cy + o, 0]]].forEach(function (l) {
-        var line = clipNear([v.toCamera(l[0]), v.toCamera(l[1])]);
+        var line = clipNear([v.toCamera(lv(l[0])), v.toCamera(lv(l[1]))]);
         if (line.length < 2) return;
         var a = v.screen(line[0]), b = v.screen(line[1]);
         ctx.beginPath(); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); ctx.stroke();
       });
     }
+    }
     // Boxes: faces towards the eye, far to near.
     var faces = [];
     for (var p = 0; p < nParts; p++) {
       var part = data.parts[p], pp = pose(frame, p), h = part.half;
-      var axes = [rotate(pp.q, [1, 0, 0]), rotate(pp.q, [0, 1, 0]), rotate(pp.q, [0, 0, 1])];
+      var axes = [lr(rotate(pp.q, [1, 0, 0])), lr(rotate(pp.q, [0, 1, 0])), lr(rotate(pp.q, [0, 0, 1]))];
       var corners = [];
       for (var c = 0; c < 8; c++) {
-        var w = pp.pos.slice();
+        var w = lv(pp.pos);
         for (var a = 0; a < 3; a++) {
           var s = (c & (1 << a)) ? h[a] : -h[a];
           w[0] += s * axes[a][0]; w[1] += s * axes[a][1]; w[2] += s * axes[a][2];

@@ -16,6 +16,7 @@ pub mod camera;
 pub mod error;
 pub mod evaluations;
 mod font;
+pub mod ground;
 pub mod html;
 pub mod mcap_export;
 pub mod palette;

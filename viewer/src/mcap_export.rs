@@ -6,12 +6,16 @@
 //! | topic | schema | one message per |
 //! |---|---|---|
 //! | `/telemetry` | `yamor.Telemetry`: every `telemetry.csv` column by name, numbers | tick (10 ms) |
-//! | `/scene` | `foxglove.SceneUpdate`: one entity `robot` in frame `world`, a cube per module part | `poses.csv` row |
+//! | `/scene` | `foxglove.SceneUpdate`: entity `robot` in frame `world`, a cube per module part; with the first row and at each slope change also entity `ground`, the ground's triangles | `poses.csv` row |
+//!
+//! Frame `world` is level (`z` up): on a slope the recorded poses and the ground are turned by
+//! the map of `crate::ground`.
 //! | `/evaluations` | `yamor.Evaluation`: the columns of `evaluations.csv` (at the evaluation's end) | evaluation, if the run optimised |
 //! | `/faults` | `yamor.Fault`: the columns of `faults.csv` (time column `t`, `time` or `time_s`) | fault event, if the file exists |
 
 use crate::error::ViewerError;
 use crate::evaluations::{self, Evaluation};
+use crate::ground::{self, Affine, Facet};
 use crate::palette::{OSCILLATING_RGB, RIGID_RGB};
 use crate::recording::{Recording, part_name};
 use serde_json::{Map, Value, json};
@@ -115,8 +119,21 @@ pub fn export<W: Write + Seek>(run_dir: &Path, out: W) -> Result<ExportCounts, V
     )
     .map_err(out_error)?;
     let mut seq = 0;
+    let facets = ground::recording_facets(
+        &recording.ground,
+        (0..recording.frames.len()).map(|k| recording.root(k)),
+        200,
+    );
+    let mut shown: Option<Affine> = None;
     for frame in &recording.frames {
-        let message = scene_update(&recording, frame.time, &frame.poses);
+        let mut message = scene_update(&recording, frame.time, &frame.poses);
+        let map = recording.ground.map_at(frame.time);
+        if shown != Some(map) {
+            shown = Some(map);
+            if let Some(entities) = message["entities"].as_array_mut() {
+                entities.push(ground_entity(&facets, &map, frame.time));
+            }
+        }
         write(&mut writer, id, &mut seq, frame.time, &message).map_err(out_error)?;
     }
     counts.messages.insert(SCENE_TOPIC.into(), seq as u64);
@@ -254,13 +271,14 @@ fn evaluation_schema() -> Value {
 pub fn scene_update(recording: &Recording, t: f64, poses: &[protocol::pose::Pose]) -> Value {
     let stamp = nanos(t);
     let timestamp = json!({"sec": stamp / 1_000_000_000, "nsec": stamp % 1_000_000_000});
+    let map = recording.ground.map_at(t);
     let cubes: Vec<Value> = recording
         .parts
         .iter()
         .zip(poses)
         .map(|(part, pose)| {
-            let [x, y, z] = pose.position;
-            let [qx, qy, qz, qw] = pose.orientation;
+            let [x, y, z] = map.apply(pose.position);
+            let [qx, qy, qz, qw] = map.orient(pose.orientation);
             let h = part.half_extents;
             let rgb = if part.rigid { RIGID_RGB } else { OSCILLATING_RGB };
             let c = |v: u8| f64::from(v) / 255.0;
@@ -289,6 +307,44 @@ pub fn scene_update(recording: &Recording, t: f64, poses: &[protocol::pose::Pose
             "arrows": [], "cubes": cubes, "spheres": [], "cylinders": [],
             "lines": [], "triangles": [], "texts": [], "models": []
         }]
+    })
+}
+
+/// The `ground` entity: the facets as a triangle list in the level world (two triangles per
+/// facet), shaded by each facet's normal, at time `t`, s.
+pub fn ground_entity(facets: &[Facet], map: &Affine, t: f64) -> Value {
+    let stamp = nanos(t);
+    let timestamp = json!({"sec": stamp / 1_000_000_000, "nsec": stamp % 1_000_000_000});
+    let light: [f64; 3] = [-0.36, -0.48, 0.8];
+    let norm = light[0] * light[0] + light[1] * light[1] + light[2] * light[2];
+    let (mut points, mut colors) = (Vec::new(), Vec::new());
+    for f in facets {
+        let n = map.rotate(f.normal);
+        let k = 0.45
+            + 0.55 * ((n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) / norm.sqrt()).max(0.0);
+        let c = [224.0 * k / 255.0, 230.0 * k / 255.0, 214.0 * k / 255.0];
+        for i in [0, 1, 2, 0, 2, 3] {
+            let [x, y, z] = map.apply(f.corners[i]);
+            points.push(json!({"x": x, "y": y, "z": z}));
+            colors.push(json!({"r": c[0], "g": c[1], "b": c[2], "a": 1.0}));
+        }
+    }
+    json!({
+        "timestamp": timestamp,
+        "frame_id": "world",
+        "id": "ground",
+        "lifetime": {"sec": 0, "nsec": 0},
+        "frame_locked": false,
+        "metadata": [],
+        "arrows": [], "cubes": [], "spheres": [], "cylinders": [], "lines": [],
+        "triangles": [{
+            "pose": {"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+            "points": points,
+            "color": {"r": 0.88, "g": 0.9, "b": 0.84, "a": 1.0},
+            "colors": colors,
+            "indices": []
+        }],
+        "texts": [], "models": []
     })
 }
 

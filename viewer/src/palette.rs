@@ -23,6 +23,9 @@ pub const RIGID: u8 = 16;
 /// First index of the oscillating modules' ramp (light).
 pub const OSCILLATING: u8 = RIGID + SHADES;
 
+/// First index of the relief's ramp (rough ground, steps).
+pub const GROUND_RAMP: u8 = OSCILLATING + SHADES;
+
 /// Base colour of rigid modules (fully lit), RGB.
 pub const RIGID_RGB: [u8; 3] = [70, 82, 104];
 /// Base colour of oscillating modules (fully lit), RGB.
@@ -48,7 +51,11 @@ pub fn palette() -> Vec<[u8; 3]> {
     p[INK as usize] = [24, 24, 24];
     p[SHADOW as usize] = [176, 182, 168];
     p[SEPARATOR as usize] = [120, 120, 120];
-    for (start, base) in [(RIGID, RIGID_RGB), (OSCILLATING, OSCILLATING_RGB)] {
+    for (start, base) in [
+        (RIGID, RIGID_RGB),
+        (OSCILLATING, OSCILLATING_RGB),
+        (GROUND_RAMP, [224, 230, 214]),
+    ] {
         for l in 0..SHADES {
             let k = brightness(l);
             p[usize::from(start + l)] = base.map(|c| (f64::from(c) * k).round() as u8);

@@ -1,7 +1,9 @@
 //! A run's recorded motion: the robot's parts (from `robot.toml`) and their poses over time (from
-//! `poses.csv`, see `physics_server::poses`), read back for rendering and export.
+//! `poses.csv`, see `physics_server::poses`) and the ground (`world.toml`, `world.csv`, see
+//! [`crate::ground`]), read back for rendering and export.
 
 use crate::error::ViewerError;
+use crate::ground::Ground;
 use protocol::Robot;
 use protocol::geometry::{self, Part};
 use protocol::pose::Pose;
@@ -41,6 +43,8 @@ pub struct Recording {
     pub parts: Vec<PartBox>,
     /// The recorded frames, in time order.
     pub frames: Vec<Frame>,
+    /// The ground (from `world.toml` and `world.csv`; flat and level without them).
+    pub ground: Ground,
 }
 
 /// The parts of `robot`, two per module, as `poses.csv` lists them.
@@ -82,7 +86,10 @@ impl Recording {
             path: path.clone(),
             problem: format!("{e} (runs record poses since the pose_rate scenario field)"),
         })?;
-        Recording::from_csv(&robot, &text, &path)
+        let mut recording = Recording::from_csv(&robot, &text, &path)?;
+        let ground = Ground::load(run_dir, |t| recording.root(recording.frame_at(t)))?;
+        recording.ground = ground;
+        Ok(recording)
     }
 
     /// Parses `poses.csv` text for `robot`; `path` names the file in errors.
@@ -163,6 +170,7 @@ impl Recording {
             robot: robot.name.clone(),
             parts,
             frames,
+            ground: Ground::flat(),
         })
     }
 

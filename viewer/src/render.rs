@@ -1,9 +1,11 @@
-//! One frame of a recording, drawn: the ground with a 10 cm grid and the parts' shadows, every
+//! One frame of a recording, drawn: the ground (a plane with a 10 cm grid, or the relief's
+//! shaded facets, tilted by the slope: `crate::ground`) and the parts' shadows, every
 //! part as a flat-shaded box (depth-buffered), the time, the distance travelled and a distance
 //! scale.
 
-use crate::camera::{Camera, Projected, V3, add_scaled, dot};
-use crate::palette::{self, GRID, GROUND, INK, OSCILLATING, RIGID, SHADOW};
+use crate::camera::{Camera, Projected, V3, add_scaled, dot, sub};
+use crate::ground::Ground;
+use crate::palette::{self, GRID, GROUND, GROUND_RAMP, INK, OSCILLATING, RIGID, SHADOW};
 use crate::raster::Canvas;
 use crate::recording::Recording;
 use protocol::pose::Pose;
@@ -104,14 +106,27 @@ pub fn render_frame(recording: &Recording, frame: usize, camera: &Camera) -> Can
     let Some(f) = recording.frames.get(frame) else {
         return canvas;
     };
-    draw_ground(&mut canvas, camera);
+    let ground = &recording.ground;
+    let map = ground.map_at(f.time);
+    let on_ground;
+    let camera = if map == camera.ground {
+        camera
+    } else {
+        on_ground = camera.on_ground(map, recording.root(frame));
+        &on_ground
+    };
+    if ground.has_relief() {
+        draw_relief(&mut canvas, camera, ground);
+    } else {
+        draw_ground(&mut canvas, camera);
+    }
     // Shadows straight down onto the ground, then the boxes over everything.
     canvas.clear_depth();
     for (pose, part) in f.poses.iter().zip(&recording.parts) {
         let below: Vec<(f64, f64)> = corners(pose, part.half_extents)
             .iter()
             .map(|c| {
-                let p = camera.project([c[0], c[1], 0.0]);
+                let p = camera.project([c[0], c[1], ground.height(c[0], c[1])]);
                 (p.x, p.y)
             })
             .collect();
@@ -151,7 +166,7 @@ pub fn draw_box(canvas: &mut Canvas, camera: &Camera, pose: &Pose, half: [f64; 3
     ];
     let light_norm = dot(LIGHT, LIGHT).sqrt();
     for (idx, axis, sign) in FACES {
-        let n = axes[axis].map(|v| v * sign);
+        let n = camera.level(axes[axis].map(|v| v * sign));
         if dot(n, camera.forward) >= 0.0 {
             continue;
         }
@@ -162,8 +177,47 @@ pub fn draw_box(canvas: &mut Canvas, camera: &Camera, pose: &Pose, half: [f64; 3
     }
 }
 
+/// The relief around the camera's target: its facets, depth-buffered, each shaded by its normal
+/// in the level world's light.
+fn draw_relief(canvas: &mut Canvas, camera: &Camera, ground: &Ground) {
+    // The ground-frame point under the image centre, and a reach that covers the image.
+    let t = ground_point(camera);
+    let reach = 0.75 * f64::from(camera.width.max(camera.height))
+        / camera.scale
+        / camera.forward[2].abs().max(0.2);
+    let cell = match ground.terrain.relief {
+        protocol::scenario::Relief::Rough { wavelength, .. } => wavelength / 6.0,
+        _ => reach,
+    };
+    let facets = ground.surface(
+        [t[0] - reach, t[1] - reach],
+        [t[0] + reach, t[1] + reach],
+        cell,
+        120,
+    );
+    let light_norm = dot(LIGHT, LIGHT).sqrt();
+    for facet in &facets {
+        let n = camera.level(facet.normal);
+        let lambert = (dot(n, LIGHT) / light_norm).max(0.0);
+        let points: Vec<Projected> = facet.corners.iter().map(|c| camera.project(*c)).collect();
+        canvas.fill_convex(&points, GROUND_RAMP + palette::level(0.45 + 0.55 * lambert));
+    }
+}
+
+/// The point of the ground's frame that the camera's target is (the inverse of its map).
+fn ground_point(camera: &Camera) -> V3 {
+    let g = camera.ground;
+    let d = sub(camera.target, g.offset);
+    // The map's rotation is orthonormal: its inverse is its transpose.
+    [
+        g.m[0][0] * d[0] + g.m[1][0] * d[1] + g.m[2][0] * d[2],
+        g.m[0][1] * d[0] + g.m[1][1] * d[1] + g.m[2][1] * d[2],
+        g.m[0][2] * d[0] + g.m[1][2] * d[1] + g.m[2][2] * d[2],
+    ]
+}
+
 fn draw_ground(canvas: &mut Canvas, camera: &Camera) {
-    let t = camera.target;
+    let t = ground_point(camera);
     let reach = 3.0;
     let quad: Vec<Projected> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
         .iter()

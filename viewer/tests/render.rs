@@ -23,6 +23,7 @@ fn one_box(rigid: bool, frames: Vec<Frame>) -> Recording {
             rigid,
         }],
         frames,
+        ground: Default::default(),
     }
 }
 

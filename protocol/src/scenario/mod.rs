@@ -17,10 +17,16 @@
 
 mod error;
 mod link;
+mod terrain;
 mod world;
 
 pub use error::ScenarioError;
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
+pub use terrain::{
+    MAX_SAMPLES_PER_SIDE, MAX_STEPS, RELIEF_CHANGE_REFUSED, ROUGH_DEFAULT, Relief,
+    SAMPLES_PER_WAVELENGTH, STEPS_DEFAULT, TERRAIN_RANGES, Terrain, TerrainKind, TerrainSection,
+    WAVES, Wave, waves,
+};
 pub use world::{
     Range, ServoSection, SolverProfile, WORLD_RANGES, WorldChange, WorldChangeSpec, WorldSection,
     WorldSectionError,

@@ -13,9 +13,13 @@
 //! no_load_speed = 6.545       # rad/s
 //! stiffness = 5.0             # PD gain, N m/rad
 //! damping = 0.15              # PD gain, N m s/rad
+//! [world.terrain]            # the ground: see `terrain.rs` (flat and level by default)
+//! kind = "rough"
+//! slope = 5.0                 # degrees
 //! [[world.change]]
 //! time = 1200.0               # s of simulated time
 //! friction = 0.5
+//! terrain = { slope = 10.0 }  # only the slope (and its direction) can change during a run
 //! ```
 //!
 //! (No field is skipped when serialised: the section also travels in postcard checkpoints, which
@@ -25,6 +29,7 @@
 //! `physics_server::WorldConfig::default`, documented there). [`WorldSection::validate`] checks
 //! each against the range [`WORLD_RANGES`] states, with the reason for the range.
 
+use super::terrain::{RELIEF_CHANGE_REFUSED, TerrainSection};
 use crate::message::Tick;
 use crate::units::TICK;
 use serde::{Deserialize, Serialize};
@@ -71,6 +76,10 @@ pub struct WorldChangeSpec {
     /// New gravitational acceleration, m/s^2.
     #[serde(default)]
     pub gravity: Option<f64>,
+    /// New slope of the ground: only `slope` and `slope_direction` may be given (the relief
+    /// cannot change, [`RELIEF_CHANGE_REFUSED`]).
+    #[serde(default)]
+    pub terrain: Option<TerrainSection>,
 }
 
 /// A world change due at a tick: what the physics server applies.
@@ -82,6 +91,10 @@ pub struct WorldChange {
     pub friction: Option<f64>,
     /// New gravity, m/s^2, if it changes.
     pub gravity: Option<f64>,
+    /// New slope of the ground, degrees, if it changes.
+    pub slope: Option<f64>,
+    /// New uphill heading, degrees from `+x`, if it changes.
+    pub slope_direction: Option<f64>,
 }
 
 /// The `[world]` section.
@@ -106,6 +119,9 @@ pub struct WorldSection {
     /// The servo.
     #[serde(default)]
     pub servo: Option<ServoSection>,
+    /// The ground (absent: flat and level).
+    #[serde(default)]
+    pub terrain: Option<TerrainSection>,
     /// Changes during the run, in any order.
     #[serde(default, rename = "change")]
     pub changes: Vec<WorldChangeSpec>,
@@ -127,7 +143,7 @@ pub struct Range {
 }
 
 impl Range {
-    fn check(&self, value: f64) -> Result<(), WorldSectionError> {
+    pub(crate) fn check(&self, value: f64) -> Result<(), WorldSectionError> {
         let above = if self.min_inclusive {
             value >= self.min
         } else {
@@ -245,6 +261,9 @@ impl WorldSection {
             check("world.servo.stiffness", servo.stiffness)?;
             check("world.servo.damping", servo.damping)?;
         }
+        if let Some(terrain) = &self.terrain {
+            terrain.validate()?;
+        }
         for (i, change) in self.changes.iter().enumerate() {
             let at = |field: &str, problem: String| WorldSectionError {
                 field: field.to_string(),
@@ -259,14 +278,40 @@ impl WorldSection {
                     ),
                 ));
             }
-            if change.friction.is_none() && change.gravity.is_none() {
+            let slope = change.terrain.unwrap_or_default();
+            if change.friction.is_none()
+                && change.gravity.is_none()
+                && slope.slope.is_none()
+                && slope.slope_direction.is_none()
+            {
                 return Err(at(
                     "world.change",
-                    "changes nothing: give friction or gravity".into(),
+                    "changes nothing: give friction, gravity, terrain.slope or \
+                     terrain.slope_direction"
+                        .into(),
+                ));
+            }
+            let relief = [
+                ("kind", slope.kind.is_some()),
+                ("amplitude", slope.amplitude.is_some()),
+                ("wavelength", slope.wavelength.is_some()),
+                ("seed", slope.seed.is_some()),
+                ("height", slope.height.is_some()),
+                ("spacing", slope.spacing.is_some()),
+                ("extent", slope.extent.is_some()),
+            ];
+            if let Some((name, _)) = relief.iter().find(|(_, given)| *given) {
+                return Err(at(
+                    &format!("world.change.terrain.{name}"),
+                    RELIEF_CHANGE_REFUSED.into(),
                 ));
             }
             check("world.friction", change.friction)
                 .and_then(|()| check("world.gravity", change.gravity))
+                .and_then(|()| super::terrain::check("world.terrain.slope", slope.slope))
+                .and_then(|()| {
+                    super::terrain::check("world.terrain.slope_direction", slope.slope_direction)
+                })
                 .map_err(|e| at(&e.field.replacen("world.", "world.change.", 1), e.problem))?;
         }
         Ok(())
@@ -282,6 +327,8 @@ impl WorldSection {
                 tick: (c.time / TICK).round() as Tick,
                 friction: c.friction,
                 gravity: c.gravity,
+                slope: c.terrain.and_then(|t| t.slope),
+                slope_direction: c.terrain.and_then(|t| t.slope_direction),
             })
             .collect();
         changes.sort_by_key(|c| c.tick);
@@ -322,6 +369,15 @@ mod tests {
             ),
             ("[[change]]\ntime = 1.0", "world.change"),
             (
+                "[[change]]\ntime = 1.0\nterrain = { kind = \"rough\" }",
+                "world.change.terrain.kind",
+            ),
+            (
+                "[[change]]\ntime = 1.0\nterrain = { slope = 45.0 }",
+                "world.change.terrain.slope",
+            ),
+            ("[terrain]\nslope = 40.0", "world.terrain.slope"),
+            (
                 "[[change]]\ntime = 1.0\nfriction = 9.0",
                 "world.change.friction",
             ),
@@ -350,5 +406,19 @@ mod tests {
         assert_eq!(changes[0].gravity, Some(5.0));
         assert_eq!(changes[1].tick, 200);
         assert_eq!(changes[1].friction, Some(0.5));
+    }
+
+    #[test]
+    fn a_slope_change_is_a_change_and_a_relief_change_is_refused_with_the_reason() {
+        let world = parse("[[change]]\ntime = 1.0\nterrain = { slope = 5.0 }").expect("parses");
+        world.validate(10.0).expect("valid");
+        assert_eq!(world.changes()[0].slope, Some(5.0));
+        assert_eq!(world.changes()[0].slope_direction, None);
+        let err = parse("[[change]]\ntime = 1.0\n[change.terrain]\namplitude = 0.01")
+            .expect("parses")
+            .validate(10.0)
+            .expect_err("a relief change");
+        assert_eq!(err.field, "world.change.terrain.amplitude");
+        assert!(err.problem.contains("cannot change during a run"), "{err}");
     }
 }

@@ -1,0 +1,139 @@
+//! The ground in rapier (docs/model.md, "Terrain"): the colliders of a terrain's relief, and the
+//! robot's initial pose lifted onto it.
+//!
+//! - flat: a half-space below `z = 0` (today's ground);
+//! - rough: rapier's heightfield collider sampled from `protocol::scenario::Relief::height`,
+//!   [`SAMPLES_PER_WAVELENGTH`] samples per wavelength, over the relief's extent, on a
+//!   half-space at the relief's lowest level (the ground beyond the extent);
+//! - steps: one cuboid per step, on a half-space at the lowest step's level.
+//!
+//! A slope is not a collider: it turns gravity (`Terrain::up`), in [`crate::RobotWorld`].
+
+use crate::layout::Layout;
+use protocol::scenario::{Relief, SAMPLES_PER_WAVELENGTH};
+use rapier3d::na::{Point3, Translation3, Vector3};
+use rapier3d::prelude::*;
+
+/// Thickness of a step's cuboid below the lowest level, m: thick enough that no module
+/// tunnels through it in one 5 ms step.
+const STEP_DEPTH: f64 = 0.05;
+
+/// Inserts the fixed ground of `relief` with `friction`.
+pub(crate) fn insert_ground(world: &mut PhysicsWorld, relief: &Relief, friction: f32) {
+    let plain = |shape: SharedShape| {
+        ColliderBuilder::new(shape)
+            .friction(friction)
+            .restitution(0.0)
+    };
+    let floor = relief.lowest() as f32;
+    let (body, _) = world.insert(
+        RigidBodyBuilder::fixed(),
+        plain(SharedShape::halfspace(Vector::Z)).translation(Vector::new(0.0, 0.0, floor)),
+    );
+    match *relief {
+        Relief::Flat => {}
+        Relief::Rough {
+            wavelength, extent, ..
+        } => {
+            let cells = (extent / wavelength * SAMPLES_PER_WAVELENGTH).ceil() as usize;
+            let n = cells.max(1) + 1;
+            let cell = extent / cells.max(1) as f64;
+            // Rapier's heightfield lies in its local x-z plane, heights along local +y, row i
+            // along +z and column j along +x, both from -extent/2 to extent/2. Turning it a
+            // quarter turn about +x takes local y to world z and local z to world -y: sample
+            // (i, j) sits at world (x_j, -z_i).
+            let at = |k: usize| -extent / 2.0 + cell * k as f64;
+            let heights = Array2::from_fn(n, n, |i, j| relief.height(at(j), -at(i)) as f32);
+            let scale = Vector::new(extent as f32, 1.0, extent as f32);
+            world.insert_collider(
+                plain(SharedShape::heightfield(heights, scale))
+                    .rotation(Vector::X * std::f32::consts::FRAC_PI_2),
+                Some(body),
+            );
+        }
+        Relief::Steps {
+            height,
+            spacing,
+            extent,
+        } => {
+            let last = relief.last_step();
+            let bottom = relief.lowest() - STEP_DEPTH;
+            for k in -last..=last {
+                let top = height * k as f64;
+                let half = [spacing / 2.0, extent / 2.0, (top - bottom) / 2.0];
+                let centre = [spacing * k as f64, 0.0, (top + bottom) / 2.0];
+                world.insert_collider(
+                    plain(SharedShape::cuboid(
+                        half[0] as f32,
+                        half[1] as f32,
+                        half[2] as f32,
+                    ))
+                    .translation(Vector::new(
+                        centre[0] as f32,
+                        centre[1] as f32,
+                        centre[2] as f32,
+                    )),
+                    Some(body),
+                );
+            }
+        }
+    }
+}
+
+/// Samples per side of a part's footprint when looking for the highest ground under it: 1 cm
+/// apart or closer for a module's parts, finer than any relief's features (a wave of at least
+/// 5 cm, a step of at least 5 cm).
+const FOOTPRINT_SAMPLES: usize = 9;
+
+/// Moves the robot of `layout` (resting on `z = 0` at the origin) to `start` in the ground plane
+/// and onto the relief: lifted (or lowered) so that the part whose footprint sees the highest
+/// ground above its lowest corner just touches it. On a relief the other parts then hang up to
+/// a few mm above the ground and settle in the first ticks; nothing starts inside the ground.
+/// A flat ground at the origin leaves the layout untouched.
+pub(crate) fn place(layout: &mut Layout, relief: &Relief, start: [f64; 2]) {
+    if *relief == Relief::Flat && start == [0.0, 0.0] {
+        return;
+    }
+    let shift = Translation3::new(start[0], start[1], 0.0);
+    let mut lift = f64::NEG_INFINITY;
+    for part in &layout.parts {
+        let pose = shift * part.box_pose;
+        let h = part.half_extents;
+        let corners: Vec<Vector3<f64>> = (0..8)
+            .map(|k| {
+                let s = |a: usize| if k & (1 << a) != 0 { 1.0 } else { -1.0 };
+                (pose * Point3::new(s(0) * h.x, s(1) * h.y, s(2) * h.z)).coords
+            })
+            .collect();
+        let (lo, hi) = corners.iter().fold(
+            ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+            |(lo, hi), c| {
+                (
+                    std::array::from_fn(|a| lo[a].min(c[a])),
+                    std::array::from_fn(|a| hi[a].max(c[a])),
+                )
+            },
+        );
+        let last = (FOOTPRINT_SAMPLES - 1) as f64;
+        let mut ground = f64::NEG_INFINITY;
+        for i in 0..FOOTPRINT_SAMPLES {
+            for j in 0..FOOTPRINT_SAMPLES {
+                let x = lo[0] + (hi[0] - lo[0]) * i as f64 / last;
+                let y = lo[1] + (hi[1] - lo[1]) * j as f64 / last;
+                ground = ground.max(relief.height(x, y));
+            }
+        }
+        lift = lift.max(ground - lo[2]);
+    }
+    let mv = Translation3::new(start[0], start[1], lift);
+    for pose in layout
+        .module_frames
+        .iter_mut()
+        .chain(layout.rigid_bodies.iter_mut())
+    {
+        *pose = mv * *pose;
+    }
+    for p in &mut layout.parts {
+        p.box_pose = mv * p.box_pose;
+    }
+}
