@@ -279,18 +279,6 @@ impl WorldSection {
                 ));
             }
             let slope = change.terrain.unwrap_or_default();
-            if change.friction.is_none()
-                && change.gravity.is_none()
-                && slope.slope.is_none()
-                && slope.slope_direction.is_none()
-            {
-                return Err(at(
-                    "world.change",
-                    "changes nothing: give friction, gravity, terrain.slope or \
-                     terrain.slope_direction"
-                        .into(),
-                ));
-            }
             let relief = [
                 ("kind", slope.kind.is_some()),
                 ("amplitude", slope.amplitude.is_some()),
@@ -304,6 +292,18 @@ impl WorldSection {
                 return Err(at(
                     &format!("world.change.terrain.{name}"),
                     RELIEF_CHANGE_REFUSED.into(),
+                ));
+            }
+            if change.friction.is_none()
+                && change.gravity.is_none()
+                && slope.slope.is_none()
+                && slope.slope_direction.is_none()
+            {
+                return Err(at(
+                    "world.change",
+                    "changes nothing: give friction, gravity, terrain.slope or \
+                     terrain.slope_direction"
+                        .into(),
                 ));
             }
             check("world.friction", change.friction)
