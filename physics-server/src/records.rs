@@ -16,7 +16,8 @@ pub const TELEMETRY_FILE: &str = RunFile::Telemetry.name();
 /// The pose file's name in a run directory.
 pub const POSES_FILE: &str = RunFile::Poses.name();
 /// The world changes' file in a run directory: `tick,t,field,value`, one row per field a
-/// `[[world.change]]` set, written when the change is applied (absent when none was).
+/// `[[world.change]]` set (`friction`, `gravity`, `terrain.slope`, `terrain.slope_direction`),
+/// written when the change is applied (absent when none was).
 pub const WORLD_FILE: &str = RunFile::WorldChanges.name();
 
 /// A record file could not be written.
@@ -105,7 +106,12 @@ impl TickRecords {
         };
         let mut text = String::new();
         for change in &row.world_changes {
-            let fields = [("friction", change.friction), ("gravity", change.gravity)];
+            let fields = [
+                ("friction", change.friction),
+                ("gravity", change.gravity),
+                ("terrain.slope", change.slope),
+                ("terrain.slope_direction", change.slope_direction),
+            ];
             for (field, value) in fields {
                 if let Some(value) = value {
                     text.push_str(&format!("{},{},{field},{value}\n", row.tick, row.time));

@@ -19,11 +19,17 @@
 
 mod error;
 mod link;
+mod terrain;
 mod timing;
 mod world;
 
 pub use error::ScenarioError;
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
+pub use terrain::{
+    MAX_SAMPLES_PER_SIDE, MAX_STEPS, RELIEF_CHANGE_REFUSED, ROUGH_DEFAULT, Relief,
+    SAMPLES_PER_WAVELENGTH, STEPS_DEFAULT, TERRAIN_RANGES, Terrain, TerrainKind, TerrainSection,
+    WAVES, Wave, waves,
+};
 pub use timing::{
     ClockOverride, ClocksSection, ClocksSectionError, FirmwareSection, MAX_OFFSET, MAX_PPM,
     clock_seed,

@@ -1,6 +1,7 @@
 //! One run of the table: a row's scenario with one seed, simulated in process into its own run
 //! directory (`<out>/<row>/seed-<n>`, which `yamor view` and `yamor render` read).
 
+use protocol::run_files::RunFile;
 use super::Table2Error;
 use super::spec::{Row, Table2};
 use crate::sim::run_with_master;
@@ -74,8 +75,8 @@ pub fn run_one(table: &Table2, row: Row, seed: u64, out: &Path) -> Result<RunOut
         })
         .collect();
     if !table.file.keep_telemetry && seed != 1 {
-        for name in ["telemetry.csv", "poses.csv"] {
-            let path = dir.join(name);
+        for file in [RunFile::Telemetry, RunFile::Poses] {
+            let path = file.path(&dir);
             std::fs::remove_file(&path).map_err(|e| Table2Error::Write {
                 path,
                 message: e.to_string(),
