@@ -1,7 +1,6 @@
 //! One run of the table: a row's scenario with one seed, simulated in process into its own run
 //! directory (`<out>/<row>/seed-<n>`, which `yamor view` and `yamor render` read).
 
-use protocol::run_files::RunFile;
 use super::Table2Error;
 use super::spec::{Row, Table2};
 use crate::sim::run_with_master;
@@ -9,6 +8,7 @@ use indicatif::ProgressBar;
 use master_node::optimize::GeneKind;
 use master_node::setup::{OptimizationSummary, master_for};
 use master_node::{EvaluationRecord, IterationRecord};
+use protocol::run_files::RunFile;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
