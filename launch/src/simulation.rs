@@ -18,6 +18,7 @@ use master_node::deaths::ScheduledDeaths;
 use master_node::session::{MasterInput, MasterSession};
 use master_node::{EvaluationRecord, Master, MasterLogic, OptimizingMasterError, ParameterChange};
 use module_node::CpgNetwork;
+use physics_server::barrier::BarrierEvent;
 use physics_server::faults::{Detection, FaultEvent};
 use physics_server::telemetry::TelemetryRow;
 use physics_server::{BuildError, RobotWorld, ServerCore, WorldConfig};
@@ -26,6 +27,7 @@ use protocol::clock::FirmwareTiming;
 use protocol::fault::{FailedSet, FaultSchedule};
 use protocol::link::LinkPlan;
 use protocol::message::{ParameterMessage, Tick};
+use protocol::names::Sender;
 use protocol::scenario::{Scenario, WorldChange};
 use protocol::units::TICK;
 
@@ -65,8 +67,6 @@ pub struct Simulation {
     events: Vec<(Tick, FaultEvent)>,
     /// The topology the master sent during the last tick.
     topology: Option<FailedSet>,
-    /// The master's scheduled deaths are emulated.
-    master_deaths: bool,
     /// The master died during the last tick and was not restarted yet.
     master_down: bool,
     /// The master was restarted: it rejoins in the next tick (and resumes, if it was resumed).
@@ -122,7 +122,6 @@ impl Simulation {
             faults: config.faults.clone(),
             events: Vec::new(),
             topology: None,
-            master_deaths: false,
             master_down: false,
             master_rejoins: false,
         })
@@ -133,7 +132,6 @@ impl Simulation {
     /// new one ([`Simulation::restart_master`]) before the next tick, as the physics server
     /// holds the clock for the new process in lockstep.
     pub fn emulate_master_deaths(&mut self) {
-        self.master_deaths = true;
         self.master.schedule_deaths(self.faults.master.clone());
     }
 
@@ -146,14 +144,9 @@ impl Simulation {
     /// `master_node::setup::master_in` gives (resumed from the checkpoint, or new), with a
     /// broadcast to match and no topology known yet. It rejoins in the next tick.
     pub fn restart_master(&mut self, master: MasterLogic, resumed: bool) {
-        let schedule = if self.master_deaths {
-            self.faults.master.clone()
-        } else {
-            Vec::new()
-        };
-        let deaths = self.master.deaths();
-        self.master =
-            MasterSession::new(master, &self.robot, &self.links, resumed, schedule, deaths);
+        self.master = self
+            .master
+            .successor(master, &self.robot, &self.links, resumed);
         self.master_error = None;
         self.master_down = false;
         self.master_rejoins = true;
@@ -251,10 +244,11 @@ impl Simulation {
         // stays on record, as in the server.
         for i in 0..n {
             if self.faults.death(i) == Some(tick) {
-                self.core.fail(i, self.faults.policy);
+                let who = Sender::Module(i);
                 let how = Detection::Scheduled;
-                self.events
-                    .push((tick, FaultEvent::ModuleFailed { module: i, how }));
+                let event = BarrierEvent::Failed { who, how };
+                let event = self.core.carry_out(event, self.faults.policy);
+                self.events.push((tick, event));
             }
         }
         for (i, out) in self.cpg.step().iter().enumerate() {
@@ -263,9 +257,11 @@ impl Simulation {
         // The restarted answer again.
         for i in 0..n {
             if self.faults.restart(i) == Some(tick) {
-                self.core.revive(i);
-                self.events
-                    .push((tick, FaultEvent::ModuleRejoined { module: i }));
+                let event = BarrierEvent::Rejoined {
+                    who: Sender::Module(i),
+                };
+                let event = self.core.carry_out(event, self.faults.policy);
+                self.events.push((tick, event));
             }
         }
         let root = self.core.row().root.position;

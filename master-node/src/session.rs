@@ -152,6 +152,19 @@ impl MasterSession {
         }
     }
 
+    /// The master that takes this one's place after its death, with `logic` (resumed from the
+    /// checkpoint when `resumed`): the same death schedule, the deaths done so far included.
+    pub fn successor(
+        &self,
+        logic: MasterLogic,
+        robot: &Robot,
+        links: &LinkPlan,
+        resumed: bool,
+    ) -> MasterSession {
+        let schedule = self.schedule.clone();
+        MasterSession::new(logic, robot, links, resumed, schedule, self.deaths)
+    }
+
     /// From now on the master dies at the ticks of `schedule` not done yet (the in-process
     /// runner emulates the master's deaths only when asked to).
     pub fn schedule_deaths(&mut self, schedule: Vec<Tick>) {

@@ -7,13 +7,16 @@
 //! [`ServerCore::finish_tick`] steps 10 ms of physics. The telemetry row then holds the tick's
 //! complete record.
 
+use crate::barrier::BarrierEvent;
 use crate::config::WorldConfig;
 use crate::error::BuildError;
+use crate::faults::FaultEvent;
 use crate::telemetry::TelemetryRow;
 use crate::world::RobotWorld;
 use protocol::Robot;
 use protocol::fault::{DeadServo, FailedSet};
 use protocol::message::{SetpointMessage, Tick};
+use protocol::names::Sender;
 use protocol::scenario::WorldChange;
 use protocol::units::TICK;
 
@@ -84,6 +87,29 @@ impl ServerCore {
             self.failed.remove(module);
             self.world.set_limp(module, false);
             self.world.set_locked(module, None);
+        }
+    }
+
+    /// Carries out a fault event of either runner (the barrier's, or a death or restart the
+    /// in-process runner takes from the scenario): a failed module's servo takes the dead-servo
+    /// `policy`, a module back is revived. Returns the event to record.
+    pub fn carry_out(&mut self, event: BarrierEvent, policy: DeadServo) -> FaultEvent {
+        match event {
+            BarrierEvent::Failed {
+                who: Sender::Module(i),
+                how,
+            } => {
+                self.fail(i, policy);
+                FaultEvent::ModuleFailed { module: i, how }
+            }
+            BarrierEvent::Failed { how, .. } => FaultEvent::MasterGone { how },
+            BarrierEvent::Rejoined {
+                who: Sender::Module(i),
+            } => {
+                self.revive(i);
+                FaultEvent::ModuleRejoined { module: i }
+            }
+            BarrierEvent::Rejoined { .. } => FaultEvent::MasterBack,
         }
     }
 

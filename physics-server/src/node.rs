@@ -28,7 +28,7 @@ mod messages;
 mod pace;
 mod rejoin;
 use collect::{Tick, collect, drain, wait_for_hellos};
-use messages::{carry_out, publish_tick, stop_message, tick_message};
+use messages::{publish_tick, stop_message, tick_message};
 use pace::Pace;
 use rejoin::HelloWait;
 
@@ -161,7 +161,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         let events = barrier.close(&dead, |i| held_failed.contains(i), !realtime);
         let fault_error = record_error(&faults_path);
         for event in events {
-            let logged = carry_out(&mut core, event, scenario.faults.policy);
+            let logged = core.carry_out(event, scenario.faults.policy);
             log.record(k, logged, &names).map_err(&fault_error)?;
         }
         records.write(core.row())?;

@@ -1,10 +1,7 @@
-//! The tick messages the server publishes, and what a barrier event does to the world.
+//! The tick messages the server publishes.
 
-use crate::barrier::BarrierEvent;
 use crate::core::ServerCore;
-use crate::faults::FaultEvent;
 use protocol::bus::{BusError, Header, TickFlag, TickMessage, TickNotifier, TickPublisher};
-use protocol::fault::DeadServo;
 use protocol::message::Tick;
 use protocol::names::Sender;
 use protocol::robot::MAX_MODULES;
@@ -40,32 +37,6 @@ pub(super) fn stop_message(core: &ServerCore, run_id: u64, ran: Tick) -> TickMes
         angles: [0.0; MAX_MODULES],
         failed: core.failed().0,
         acks: [0; MAX_MODULES],
-    }
-}
-
-/// Carries out a barrier event: a failed module's servo takes the dead-servo `policy`, a module
-/// back is revived. Returns the event to record.
-pub(super) fn carry_out(
-    core: &mut ServerCore,
-    event: BarrierEvent,
-    policy: DeadServo,
-) -> FaultEvent {
-    match event {
-        BarrierEvent::Failed {
-            who: Sender::Module(i),
-            how,
-        } => {
-            core.fail(i, policy);
-            FaultEvent::ModuleFailed { module: i, how }
-        }
-        BarrierEvent::Failed { how, .. } => FaultEvent::MasterGone { how },
-        BarrierEvent::Rejoined {
-            who: Sender::Module(i),
-        } => {
-            core.revive(i);
-            FaultEvent::ModuleRejoined { module: i }
-        }
-        BarrierEvent::Rejoined { .. } => FaultEvent::MasterBack,
     }
 }
 
