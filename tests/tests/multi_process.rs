@@ -206,10 +206,16 @@ fn after_a_run_with_a_killed_child_no_bus_resource_is_left_and_the_run_completes
     assert!(done.status.success(), "{}", text(&done));
     let s = summary(&out);
     assert!(s.contains("ticks = 2000"), "the run completed: {s}");
-    // The physics server found it among iceoryx2's dead nodes and failed it.
+    // The physics server found it among iceoryx2's dead nodes and failed it. If the module died
+    // after answering a tick in which the server looked for dead nodes, that look removed its
+    // node already, and the next tick finds it gone ("node removed"): the same death, detected
+    // in the same tick (physics-server/src/faults.rs::dead_among).
     let faults = std::fs::read_to_string(out.join("faults.csv")).expect("faults.csv");
     assert_eq!(faults.matches(",failed,").count(), 1, "{faults}");
-    assert!(faults.contains("dead node"), "{faults}");
+    assert!(
+        faults.contains("dead node") || faults.contains("node removed"),
+        "{faults}"
+    );
     assert!(
         leftovers(&run_domain(&out)).is_empty(),
         "bus resources left behind"
