@@ -17,7 +17,7 @@
 //! accepted when none of its errors exceeds its budget (with a floor, [`ERROR_FLOOR`], below which
 //! differences are noise of the f32 solver rather than accuracy).
 
-use crate::simulation::{SimConfig, Simulation};
+use in_process::{SimConfig, Simulation};
 use physics_server::{BuildError, RobotWorld, WorldConfig};
 use protocol::Robot;
 use protocol::robot::Role;

@@ -7,7 +7,7 @@
 //!   the full run, without the firmware);
 //! - the full in-process sim: firmware, master, in-memory bus, physics and the telemetry CSV.
 
-use crate::simulation::{SimConfig, Simulation};
+use in_process::{SimConfig, Simulation};
 use physics_server::telemetry::TelemetryWriter;
 use physics_server::{BuildError, RobotWorld};
 use protocol::Robot;
@@ -171,19 +171,29 @@ impl std::fmt::Display for ProcessBenchReport {
     }
 }
 
+/// The process benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum ProcessBenchError {
+    /// The in-process run failed.
+    #[error("the in-process run: {0}")]
+    Sim(#[from] in_process::SimError),
+    /// The multi-process run failed.
+    #[error("the multi-process run: {0}")]
+    Run(#[from] crate::run::RunError),
+}
+
 /// Runs `scenario` once in process and once as processes, in a scratch folder.
 pub fn bench_processes(
     scenario: &protocol::scenario::Scenario,
     scenario_file: &std::path::Path,
-) -> Result<ProcessBenchReport, String> {
+) -> Result<ProcessBenchReport, ProcessBenchError> {
     let scratch = std::env::temp_dir().join(format!("yamor-bench-{}", crate::run::new_run_id()));
     let hidden = indicatif::ProgressBar::hidden();
-    let result = (|| {
-        let sim = crate::sim::run_sim(scenario, None, &scratch.join("sim"), &hidden)
-            .map_err(|e| e.to_string())?;
+    let result = (|| -> Result<ProcessBenchReport, ProcessBenchError> {
+        let sim = in_process::run_sim(scenario, None, &scratch.join("sim"), &hidden)?;
         let started = Instant::now();
-        let run = crate::run::run_processes(scenario, scenario_file, &scratch.join("run"), &hidden)
-            .map_err(|e| e.to_string())?;
+        let run =
+            crate::run::run_processes(scenario, scenario_file, &scratch.join("run"), &hidden)?;
         Ok(ProcessBenchReport {
             ticks: sim.ticks,
             modules: scenario.robot.len(),

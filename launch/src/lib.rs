@@ -1,8 +1,9 @@
-//! The `yamor` command's library: everything the binary does, testable without it.
+//! The `yamor` command's library: everything the binary does, testable without it. The
+//! in-process runner it calls (`yamor sim`, the experiments, the GA's evaluations) is the
+//! `in-process` crate; this one adds the runs as processes and everything around runs.
 //!
-//! - [`simulation`]: the in-process runner, the lockstep tick protocol of docs/architecture.md driving the
-//!   module firmware ([`module_node::CpgNetwork`]), the master and the physics world in one process.
-//! - [`run_dir`]: the run directory every run writes, and its summary.
+//! - [`run`]: `yamor run`, a scenario as one process per module, the master and the physics
+//!   server, under the [`supervisor`].
 //! - [`evolve`]: `yamor evolve`, the genetic algorithm with in-process evaluations;
 //!   [`plot`]: PNG and SVG line plots.
 //! - [`bench`]: the speed measurements behind `yamor bench`; [`accuracy`]: its accuracy harness
@@ -30,13 +31,8 @@ pub mod input;
 pub mod outcome;
 pub mod plot;
 pub mod run;
-pub mod run_dir;
-pub mod sim;
-pub mod simulation;
 pub mod supervisor;
 pub mod world_figure;
-
-pub use simulation::{SimConfig, Simulation};
 
 /// An error and its causes as the one sentence a user reads: each cause is added only if the
 /// text so far does not already hold it (error types that print their source, as most here do,

@@ -1,11 +1,11 @@
 //! `yamor run`: the multi-process run. One `module-node` process per module, one `master-node`,
 //! one `physics-server`, over iceoryx2 in the run's private domain, supervised to the end.
 
-use crate::run_dir::{RunDir, RunDirError, RunInfo, RunStatus};
 use crate::supervisor::{
     ProcessSpec, RestartPolicy, Role, RunOutcome, RunPlan, SuperviseError, SupervisorEvent,
     supervise,
 };
+use in_process::{RunDir, RunDirError, RunInfo, RunStatus};
 use indicatif::ProgressBar;
 use master_node::progress::OptimizationProgress;
 use physics_server::summary::Summary;
@@ -172,18 +172,11 @@ pub fn run_processes(
         status: Some(RunStatus::Running),
         reason: None,
     };
-    dir.write_info(&info)?;
-    let result = supervise_run(scenario, &dir, &plan, progress);
-    let ended = match &result {
-        Ok(r) if r.outcome.interrupted => dir.finish(&info, RunStatus::Interrupted, None),
-        Ok(_) => dir.finish(&info, RunStatus::Completed, None),
-        Err(e) => dir.finish(&info, RunStatus::Failed, Some(e.to_string())),
-    };
-    match (result, ended) {
-        (Err(e), _) => Err(e),
-        (Ok(_), Err(e)) => Err(e.into()),
-        (Ok(r), Ok(())) => Ok(r),
-    }
+    dir.record_run(
+        &info,
+        || supervise_run(scenario, &dir, &plan, progress),
+        |r| r.outcome.interrupted,
+    )
 }
 
 /// The supervised run of [`run_processes`], `run.toml` written.

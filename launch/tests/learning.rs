@@ -1,5 +1,6 @@
 //! The paper's first experiment in small: from random CPG parameters, the 11-DOF robot learns to
-//! walk online. Over several seeds, its speed at least doubles within 45 simulated minutes.
+//! walk online. Over several seeds, its speed at least doubles within 20 simulated minutes (the
+//! paper gives Powell 45; a shorter budget keeps the test suite's run short).
 
 use master_node::setup::OptimizationSummary;
 use std::path::Path;
@@ -11,12 +12,19 @@ fn repo() -> std::path::PathBuf {
 /// The seeds: four runs, two at a time on the two cores CI has.
 const SEEDS: [u64; 4] = [1, 2, 3, 4];
 
+/// Simulated minutes of online optimisation per seed.
+const MINUTES: f64 = 20.0;
+
 fn optimise(seed: u64, out: &Path) -> OptimizationSummary {
     let file = repo().join("scenarios/optimize-eleven.toml");
-    let mut scenario = protocol::scenario::Scenario::load(&file).expect("scenario");
-    scenario.file.seed = seed;
-    assert_eq!(scenario.file.duration, 2700.0, "45 simulated minutes");
-    launch::sim::run_sim(&scenario, None, out, &indicatif::ProgressBar::hidden())
+    let scenario = protocol::scenario::Scenario::load(&file).expect("scenario");
+    let mut run = scenario.file;
+    run.seed = seed;
+    run.duration = MINUTES * 60.0;
+    let scenario =
+        protocol::scenario::Scenario::new(run, scenario.robot_path, scenario.robot, &file)
+            .expect("valid");
+    in_process::run_sim(&scenario, None, out, &indicatif::ProgressBar::hidden())
         .expect("optimisation runs");
     let text = std::fs::read_to_string(out.join("optimization.toml")).expect("optimization.toml");
     toml::from_str(&text).expect("summary")
@@ -33,7 +41,7 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 #[test]
-fn from_random_starts_the_11_dof_robot_at_least_doubles_its_speed_within_45_minutes() {
+fn from_random_starts_the_11_dof_robot_at_least_doubles_its_speed_within_20_minutes() {
     let dir = tempfile::tempdir().expect("temp dir");
     let mut results = Vec::new();
     for pair in SEEDS.chunks(2) {
@@ -61,7 +69,7 @@ fn from_random_starts_the_11_dof_robot_at_least_doubles_its_speed_within_45_minu
             r.fitness_evaluations,
             r.powell_iterations
         );
-        assert!(r.minutes <= 45.0 + 1e-9);
+        assert!(r.minutes <= MINUTES + 1e-9);
         assert_eq!(r.parameters, 12, "the symmetric vector");
     }
     let (low, high) = (
@@ -92,7 +100,7 @@ fn after_a_limb_module_fails_the_11_dof_robot_regains_speed_by_adapting_its_gait
         )
         .expect("valid");
         let out = dir.path().join(format!("seed{seed}"));
-        launch::sim::run_sim(&scenario, None, &out, &indicatif::ProgressBar::hidden())
+        in_process::run_sim(&scenario, None, &out, &indicatif::ProgressBar::hidden())
             .expect("runs");
         let modules = scenario.robot.len();
         let report = launch::fault_report::write(&out, modules)

@@ -1,8 +1,8 @@
 //! Emulated Bluetooth links in the in-process runner: the CPG under latency and loss, the
 //! master's acknowledged broadcast, and the link sweep.
 
+use in_process::{SimConfig, Simulation};
 use launch::experiment::metrics::PhaseLock;
-use launch::{SimConfig, Simulation};
 use physics_server::telemetry::TelemetryWriter;
 use protocol::scenario::Scenario;
 use std::path::{Path, PathBuf};

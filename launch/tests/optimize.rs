@@ -136,7 +136,7 @@ fn a_converged_optimisation_ends_the_run_when_the_scenario_asks() {
     let master = OptimizingMaster::new(optimizer, FitnessConfig::default())
         .expect("master")
         .stop_when_finished(true);
-    let (summary, master) = launch::sim::run_with_master(
+    let (summary, master) = in_process::run_with_master(
         &scenario,
         None,
         &dir.path().join("run"),

@@ -17,24 +17,26 @@
 //! acknowledgements come in the tick message), then acknowledges the tick to the physics server.
 //! At the end it writes `broadcast.toml` (vectors, resends, acknowledgements).
 
-use crate::OptimizingMasterError;
 use crate::deaths::{DEATHS_FILE, ScheduledDeaths};
 use crate::records::{RecordError, Records};
 use crate::session::{MasterInput, MasterSession};
-use crate::setup::{OptimizerSetupError, master_in};
+use crate::setup::master_in;
 use crate::topology::TopologyLog;
 use protocol::bus::{
-    Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, TickError, TopologyMessage,
+    Bus, BusDomain, BusError, Header, ParameterPublisher, Participant, TopologyMessage,
     TopologyPublisher, encode_parameters, reach_new_subscribers,
 };
 use protocol::fault::FailedSet;
 use protocol::message::{ParameterMessage, Tick};
 use protocol::names::{ProcessName, Sender};
 use protocol::run_files::RunFile;
-use protocol::scenario::{Scenario, ScenarioError};
+use protocol::scenario::Scenario;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
+
+mod error;
+pub use error::MasterError;
 
 /// How the master process is started.
 #[derive(Debug, Clone)]
@@ -47,25 +49,6 @@ pub struct MasterOptions {
     pub bus: BusDomain,
     /// Give up when no tick arrives for this long.
     pub silence_timeout: Duration,
-}
-
-/// The master process failed.
-#[derive(Debug, thiserror::Error)]
-pub enum MasterError {
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    #[error(transparent)]
-    Bus(#[from] BusError),
-    #[error(transparent)]
-    Tick(#[from] TickError),
-    #[error("cannot set up the optimiser: {0}")]
-    Setup(#[from] OptimizerSetupError),
-    #[error("the optimiser failed: {0}")]
-    Optimizer(#[from] OptimizingMasterError),
-    #[error(transparent)]
-    Record(#[from] RecordError),
-    #[error(transparent)]
-    File(#[from] protocol::run_files::RecordError),
 }
 
 /// What the master process did.

@@ -9,25 +9,27 @@
 use crate::barrier::Barrier;
 use crate::config::WorldConfig;
 use crate::core::ServerCore;
-use crate::error::BuildError;
 use crate::faults::{self, FaultLog};
-use crate::records::{RecordsError, TickRecords};
+use crate::records::TickRecords;
 use crate::summary::{Summary, TrackRecorder};
-use protocol::bus::{Bus, BusDomain, BusError};
+use protocol::bus::{Bus, BusDomain};
 use protocol::names::ProcessName;
 use protocol::robot::MAX_MODULES;
 use protocol::run_files::RunFile;
-use protocol::scenario::{ClockMode, Scenario, ScenarioError};
+use protocol::scenario::{ClockMode, Scenario};
 use protocol::signals::stop_requested;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 mod collect;
+mod error;
 mod messages;
 mod pace;
 mod rejoin;
 use collect::{Tick, collect, drain, wait_for_hellos};
+pub use error::ServerError;
+use error::record_error;
 use messages::{publish_tick, stop_message, tick_message};
 use pace::Pace;
 use rejoin::HelloWait;
@@ -44,46 +46,6 @@ pub struct ServerOptions {
     pub bus: BusDomain,
     /// How long to wait for every participant to say hello, s.
     pub startup_timeout: Duration,
-}
-
-/// The server process failed.
-#[derive(Debug, thiserror::Error)]
-pub enum ServerError {
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    #[error("cannot build the world: {0}")]
-    Build(#[from] BuildError),
-    #[error(transparent)]
-    Bus(#[from] BusError),
-    #[error("robot has {0} modules; the bus carries at most {MAX_MODULES}")]
-    TooLarge(usize),
-    #[error("cannot write {path}: {message}")]
-    Record { path: PathBuf, message: String },
-    #[error("participants never said hello within {timeout:?}: {missing:?}")]
-    Startup {
-        timeout: Duration,
-        missing: Vec<String>,
-    },
-    #[error("stopped before the run started")]
-    Interrupted,
-    #[error(transparent)]
-    File(#[from] protocol::run_files::RecordError),
-}
-
-impl From<RecordsError> for ServerError {
-    fn from(e: RecordsError) -> ServerError {
-        ServerError::Record {
-            path: e.path,
-            message: e.source.to_string(),
-        }
-    }
-}
-
-fn record_error(path: &std::path::Path) -> impl Fn(std::io::Error) -> ServerError + '_ {
-    move |e| ServerError::Record {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
 }
 
 /// Runs the server until the scenario's duration or `stop`. Returns the run's summary.

@@ -2,8 +2,13 @@
 //! wire id in every message header) and the name of a process ([`ProcessName`]: its iceoryx2
 //! node, its log file, its name in `yamor kill`).
 
-use crate::robot::{MAX_MODULES, ModuleIndex};
 use std::fmt;
+
+/// Index of a module in a robot's module list (`Robot::modules`); the root is 0.
+pub type ModuleIndex = usize;
+
+/// Largest number of modules in one robot: the senders `0..MAX_MODULES` are modules.
+pub const MAX_MODULES: usize = 128;
 
 /// Who sent a message.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -8,7 +8,7 @@
 //!
 //! The in-process runner's end-to-end tests live beside the binary (`launch/tests/`).
 
-use launch::run_dir::{RunInfo, read_info};
+use in_process::run_dir::{RunInfo, read_info};
 use launch::supervisor::{BusDomain, LiveRun, list_runs};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};

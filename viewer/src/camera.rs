@@ -16,43 +16,7 @@
 //! the ground's frame (where poses are recorded) is first taken to the level world by the
 //! camera's [`Camera::ground`] map (`crate::ground`: the identity on level ground).
 
-use crate::ground::Affine;
-
-/// A 3-vector, m.
-pub type V3 = [f64; 3];
-
-/// `a . b`.
-pub fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// `a x b`.
-pub fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-/// `a - b`.
-pub fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-/// `a + k b`.
-pub fn add_scaled(a: V3, k: f64, b: V3) -> V3 {
-    [a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2]]
-}
-
-fn normalize(a: V3) -> V3 {
-    let n = dot(a, a).sqrt();
-    if n > 0.0 {
-        [a[0] / n, a[1] / n, a[2] / n]
-    } else {
-        a
-    }
-}
+use crate::vector::{Affine, V3, cross, dot, normalize, sub};
 
 /// An orthographic camera of fixed orientation.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -9,65 +9,10 @@
 //! the `k`-th change the ground turns about the root's position `p_k` then (the robot's own
 //! place on the ground stays put): `T_k(p) = M_k (p - p_k) + T_{k-1}(p_k)`.
 
-use crate::camera::{V3, add_scaled, cross, dot, sub};
 use crate::error::ViewerError;
+use crate::vector::{Affine, V3, add_scaled, cross, dot, sub};
 use protocol::scenario::{Relief, Terrain, WorldSection};
 use std::path::Path;
-
-/// `p -> m p + offset`: the ground's frame to the level world, m.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Affine {
-    /// The rotation, rows.
-    pub m: [[f64; 3]; 3],
-    /// The translation, m.
-    pub offset: V3,
-    /// The rotation as a quaternion `[x, y, z, w]`.
-    pub q: [f64; 4],
-}
-
-impl Affine {
-    /// The identity (level ground).
-    pub const IDENTITY: Affine = Affine {
-        m: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        offset: [0.0; 3],
-        q: [0.0, 0.0, 0.0, 1.0],
-    };
-
-    /// A point of the ground's frame in the level world.
-    pub fn apply(&self, p: V3) -> V3 {
-        if *self == Affine::IDENTITY {
-            return p;
-        }
-        let r = self.rotate(p);
-        [
-            r[0] + self.offset[0],
-            r[1] + self.offset[1],
-            r[2] + self.offset[2],
-        ]
-    }
-
-    /// A direction of the ground's frame in the level world.
-    pub fn rotate(&self, v: V3) -> V3 {
-        if *self == Affine::IDENTITY {
-            return v;
-        }
-        [dot(self.m[0], v), dot(self.m[1], v), dot(self.m[2], v)]
-    }
-
-    /// An orientation `[x, y, z, w]` of the ground's frame in the level world.
-    pub fn orient(&self, q: [f64; 4]) -> [f64; 4] {
-        if *self == Affine::IDENTITY {
-            return q;
-        }
-        let (a, b) = (self.q, q);
-        [
-            a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1],
-            a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0],
-            a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3],
-            a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2],
-        ]
-    }
-}
 
 /// The rotation that takes `terrain.up()` to `+z`: a turn by the slope about the level axis
 /// `(sin d, -cos d, 0)` (Rodrigues' formula). The identity on level ground.

@@ -24,6 +24,7 @@ pub mod raster;
 pub mod recording;
 pub mod render;
 pub mod strip;
+pub mod vector;
 
 pub use error::{EncodeError, ViewerError};
 pub use recording::{Frame, PartBox, Recording};

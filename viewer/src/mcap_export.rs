@@ -15,9 +15,10 @@
 
 use crate::error::ViewerError;
 use crate::evaluations::{self, Evaluation};
-use crate::ground::{self, Affine, Facet};
+use crate::ground::{self, Facet};
 use crate::palette::{OSCILLATING_RGB, RIGID_RGB};
 use crate::recording::{Recording, part_name};
+use crate::vector::Affine;
 use protocol::run_files::RunFile;
 use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;

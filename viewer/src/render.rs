@@ -3,11 +3,12 @@
 //! part as a flat-shaded box (depth-buffered), the time, the distance travelled and a distance
 //! scale.
 
-use crate::camera::{Camera, Projected, V3, add_scaled, dot, sub};
+use crate::camera::{Camera, Projected};
 use crate::ground::Ground;
 use crate::palette::{self, GRID, GROUND, GROUND_RAMP, INK, OSCILLATING, RIGID, SHADOW};
 use crate::raster::Canvas;
 use crate::recording::Recording;
+use crate::vector::{V3, add_scaled, dot, sub};
 use protocol::pose::Pose;
 
 /// How frames are drawn: image size and view direction. The scale is fitted to the robot.

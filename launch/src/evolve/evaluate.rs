@@ -1,8 +1,8 @@
 //! A genome's fitness: simulate its robot in process and measure the root's forward speed.
 
 use super::spec::EvolveSpec;
-use crate::simulation::{SimConfig, Simulation};
 use coevolution::Genome;
+use in_process::{SimConfig, Simulation};
 use physics_server::{RobotWorld, WorldConfig};
 use protocol::Robot;
 use protocol::units::TICK;

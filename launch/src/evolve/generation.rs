@@ -6,7 +6,9 @@
 
 use super::evaluate::fitness;
 use super::spec::EvolveSpec;
-use crate::executor::{DEFAULT_GENOMES_PER_TASK, Executor, ExecutorError, TaskResult, Work};
+use crate::executor::{
+    DEFAULT_GENOMES_PER_TASK, Executor, ExecutorError, RunFailure, TaskResult, Work,
+};
 use coevolution::Genome;
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
@@ -102,7 +104,7 @@ impl Work for GenerationWork<'_> {
         generation_dir(&self.out, self.batch.generation).join(format!("shard-{index}.postcard"))
     }
 
-    fn run(&self, index: usize) -> Result<Vec<f64>, String> {
+    fn run(&self, index: usize) -> Result<Vec<f64>, RunFailure> {
         let k = self.batch.per_task.max(1);
         let genomes = self.batch.genomes.iter().skip(index * k).take(k);
         Ok(genomes.map(|g| fitness(g, &self.batch.spec)).collect())
@@ -155,10 +157,10 @@ pub fn evaluate_generation(
     for (i, r) in results.into_iter().enumerate() {
         match r {
             Ok(f) => fitness.extend(f),
-            Err(message) => {
+            Err(failure) => {
                 return Err(ExecutorError::Shard {
                     path: batch.work(out).shard(i),
-                    message,
+                    message: failure.message,
                 });
             }
         }

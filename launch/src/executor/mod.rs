@@ -174,9 +174,9 @@ pub trait Work: Sync {
     fn describe(&self, index: usize) -> String;
     /// The shard file of task `index`.
     fn shard(&self, index: usize) -> PathBuf;
-    /// Runs task `index` in this process; `Err` is the run's own failure (one sentence), which
-    /// is a result like any other: it is not retried by the executor.
-    fn run(&self, index: usize) -> Result<Self::Output, String>;
+    /// Runs task `index` in this process; `Err` is the run's own failure, which is a result
+    /// like any other: it is kept in the shard and not retried by the executor.
+    fn run(&self, index: usize) -> Result<Self::Output, RunFailure>;
     /// Whether the local executor writes shards (and so skips complete tasks when started again).
     fn local_shards(&self) -> bool {
         true
@@ -188,8 +188,42 @@ pub trait Work: Sync {
     fn slurm_dir(&self) -> PathBuf;
 }
 
-/// A task's result: the run's output, or the run's error.
-pub type TaskResult<T> = Result<T, String>;
+/// A task's result: the run's output, or the run's own failure.
+pub type TaskResult<T> = Result<T, RunFailure>;
+
+/// A run's own failure (its scenario does not build, its master fails, a record cannot be
+/// written), as the one sentence a user reads: kept in the task's shard like an output, so it
+/// crosses from a Slurm task to the experiment that collects the results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[error("{message}")]
+pub struct RunFailure {
+    /// The error and its causes, each added once.
+    pub message: String,
+}
+
+impl RunFailure {
+    /// `error` and its sources as one sentence.
+    pub fn of(error: &(dyn std::error::Error + 'static)) -> RunFailure {
+        let mut message = error.to_string();
+        let mut source = error.source();
+        while let Some(cause) = source {
+            let cause_text = cause.to_string();
+            if !message.contains(&cause_text) {
+                message.push_str(": ");
+                message.push_str(&cause_text);
+            }
+            source = cause.source();
+        }
+        RunFailure { message }
+    }
+
+    /// A failure the run itself states.
+    pub fn new(message: impl Into<String>) -> RunFailure {
+        RunFailure {
+            message: message.into(),
+        }
+    }
+}
 
 /// Where the tasks run.
 #[derive(Debug, Clone, PartialEq)]

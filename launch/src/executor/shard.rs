@@ -50,6 +50,19 @@ pub fn complete<T: DeserializeOwned>(path: &Path) -> Option<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::executor::RunFailure;
+
+    #[test]
+    fn a_shard_written_when_a_failure_was_a_plain_string_reads_as_that_failure() {
+        let dir = tempfile::tempdir().expect("dir");
+        let path = dir.path().join("result.postcard");
+        let old: Result<u8, String> = Err("the master failed".into());
+        std::fs::write(&path, postcard::to_allocvec(&old).expect("encode")).expect("write");
+        assert_eq!(
+            read::<u8>(&path),
+            Some(Err(RunFailure::new("the master failed")))
+        );
+    }
 
     #[test]
     fn a_shard_reads_back_bit_for_bit_and_an_error_shard_is_not_complete() {
@@ -60,8 +73,8 @@ mod tests {
         let back: (f64, Vec<f64>) = complete(&path).expect("complete");
         assert_eq!(back.0.to_bits(), value.0.to_bits());
         assert_eq!(back.1[1].to_bits(), (-0.0_f64).to_bits());
-        write::<u8>(&path, &Err("it failed".into())).expect("write");
-        assert_eq!(read::<u8>(&path), Some(Err("it failed".into())));
+        write::<u8>(&path, &Err(RunFailure::new("it failed"))).expect("write");
+        assert_eq!(read::<u8>(&path), Some(Err(RunFailure::new("it failed"))));
         assert_eq!(complete::<u8>(&path), None);
         assert!(
             !path.exists(),

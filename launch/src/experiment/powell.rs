@@ -15,8 +15,8 @@
 //! Every run has each of the sweep's `policies` and its first `clock_ppm`.
 
 use super::sweep::{Sweep, SweepError, SweepFile};
-use crate::executor::{Executor, Work};
-use crate::simulation::{SimConfig, Simulation};
+use crate::executor::{Executor, RunFailure, Work};
+use in_process::{SimConfig, Simulation};
 use indicatif::ProgressBar;
 use master_node::optimize::GeneKind;
 use master_node::setup::{OptimizationSummary, master_for};
@@ -174,7 +174,7 @@ pub fn phase_genes(sweep: &Sweep) -> Vec<String> {
 }
 
 /// The scenario of one optimisation run.
-fn scenario(sweep: &Sweep, spec: &PowellSpec, run: &PowellRun) -> Result<Scenario, String> {
+fn scenario(sweep: &Sweep, spec: &PowellSpec, run: &PowellRun) -> Result<Scenario, PowellRunError> {
     let file = ScenarioFile {
         robot: PathBuf::from("robot.toml"),
         duration: spec.minutes * 60.0,
@@ -210,30 +210,46 @@ fn scenario(sweep: &Sweep, spec: &PowellSpec, run: &PowellRun) -> Result<Scenari
         sweep.robot.clone(),
         Path::new("powell"),
     )
-    .map_err(|e| e.to_string())
+    .map_err(PowellRunError::Scenario)
+}
+
+/// One optimisation run of the sweep could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum PowellRunError {
+    /// The sweep file has no `[powell]` section.
+    #[error("the sweep has no [powell]")]
+    NoPowell,
+    /// The run's scenario is not valid.
+    #[error("the optimisation run's scenario: {0}")]
+    Scenario(#[source] protocol::scenario::ScenarioError),
+    /// The optimising master could not be set up.
+    #[error(transparent)]
+    Master(#[from] master_node::setup::OptimizerSetupError),
+    /// The robot's world could not be built.
+    #[error("cannot build the robot's world: {0}")]
+    Build(#[from] physics_server::BuildError),
+    /// The master did not optimise, or no evaluation ended within the run.
+    #[error("{0}")]
+    NoResult(&'static str),
 }
 
 /// Runs one optimisation in memory.
-pub fn run_one(sweep: &Sweep, run: &PowellRun) -> Result<PowellResult, String> {
-    let spec = sweep
-        .file
-        .powell
-        .as_ref()
-        .ok_or("the sweep has no [powell]")?;
+pub fn run_one(sweep: &Sweep, run: &PowellRun) -> Result<PowellResult, PowellRunError> {
+    let spec = sweep.file.powell.as_ref().ok_or(PowellRunError::NoPowell)?;
     let scenario = scenario(sweep, spec, run)?;
-    let master = master_for(&scenario).map_err(|e| e.to_string())?;
+    let master = master_for(&scenario)?;
     let config = SimConfig::from_scenario(&scenario);
-    let mut sim = Simulation::with_master(scenario.robot.clone(), &config, master)
-        .map_err(|e| e.to_string())?;
+    let mut sim = Simulation::with_master(scenario.robot.clone(), &config, master)?;
     for _ in 0..scenario.ticks() {
         sim.step();
     }
     let optimizer = sim
         .master()
         .optimizer()
-        .ok_or("the master did not optimise")?;
-    let summary =
-        OptimizationSummary::of(optimizer).ok_or("no fitness evaluation ended within the run")?;
+        .ok_or(PowellRunError::NoResult("the master did not optimise"))?;
+    let summary = OptimizationSummary::of(optimizer).ok_or(PowellRunError::NoResult(
+        "no fitness evaluation ended within the run",
+    ))?;
     let online = optimizer.optimizer();
     let phases = match online.best() {
         Some((best, _)) => online
@@ -324,8 +340,8 @@ impl Work for PowellWork<'_> {
             .join("result.postcard")
     }
 
-    fn run(&self, index: usize) -> Result<PowellResult, String> {
-        run_one(self.sweep, &self.runs[index])
+    fn run(&self, index: usize) -> Result<PowellResult, RunFailure> {
+        run_one(self.sweep, &self.runs[index]).map_err(|e| RunFailure::of(&e))
     }
 
     fn task_args(&self) -> Vec<OsString> {
@@ -359,10 +375,10 @@ pub fn run_powell(
     all.into_iter()
         .zip(&work.runs)
         .map(|(result, run)| {
-            result.map_err(|message| SweepError::Run {
+            result.map_err(|failure| SweepError::Run {
                 cell: run.latency,
                 seed: run.seed,
-                message,
+                message: failure.message,
             })
         })
         .collect()

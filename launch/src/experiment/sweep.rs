@@ -27,8 +27,8 @@
 
 pub use super::cell::{Cell, cell_spec};
 use super::metrics::PhaseLock;
-use crate::executor::{Executor, ExecutorError, ExecutorKind, SlurmOptions, Work};
-use crate::simulation::{SimConfig, Simulation};
+use crate::executor::{Executor, ExecutorError, ExecutorKind, RunFailure, SlurmOptions, Work};
+use in_process::{SimConfig, Simulation};
 use indicatif::ProgressBar;
 use physics_server::summary::{Summary, TrackRecorder};
 use protocol::Robot;
@@ -483,9 +483,9 @@ impl Work for SweepWork<'_> {
         self.run_dir(out, cell, seed).join("result.postcard")
     }
 
-    fn run(&self, index: usize) -> Result<RunResult, String> {
+    fn run(&self, index: usize) -> Result<RunResult, RunFailure> {
         let (cell, seed) = self.runs[index];
-        run_one(self.sweep, cell, seed).map_err(|e| e.to_string())
+        run_one(self.sweep, cell, seed).map_err(|e| RunFailure::of(&e))
     }
 
     fn local_shards(&self) -> bool {
@@ -533,10 +533,10 @@ pub fn run_sweep_with(
         })
         .collect();
     for (result, &(cell, seed)) in all.into_iter().zip(&work.runs) {
-        let run = result.map_err(|message| SweepError::Run {
+        let run = result.map_err(|failure| SweepError::Run {
             cell,
             seed,
-            message,
+            message: failure.message,
         })?;
         cells[run.cell].runs.push(run);
     }

@@ -22,11 +22,7 @@ use crate::geometry::{Face, QuarterTurn};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Index of a module in [`Robot::modules`]; the root is 0.
-pub type ModuleIndex = usize;
-
-/// Largest number of modules in one robot.
-pub const MAX_MODULES: usize = 128;
+pub use crate::names::{MAX_MODULES, ModuleIndex};
 
 /// Whether a module's joint follows its oscillator or is held at its initial angle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

@@ -19,12 +19,14 @@
 
 mod error;
 mod link;
+mod range;
 mod terrain;
 mod timing;
 mod world;
 
 pub use error::ScenarioError;
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
+pub use range::{Range, WorldSectionError};
 pub use terrain::{
     MAX_SAMPLES_PER_SIDE, MAX_STEPS, RELIEF_CHANGE_REFUSED, ROUGH_DEFAULT, Relief,
     SAMPLES_PER_WAVELENGTH, STEPS_DEFAULT, TERRAIN_RANGES, Terrain, TerrainKind, TerrainSection,
@@ -35,8 +37,7 @@ pub use timing::{
     clock_seed,
 };
 pub use world::{
-    Range, ServoSection, SolverProfile, WORLD_RANGES, WorldChange, WorldChangeSpec, WorldSection,
-    WorldSectionError,
+    ServoSection, SolverProfile, WORLD_RANGES, WorldChange, WorldChangeSpec, WorldSection,
 };
 
 use crate::clock::{ClockPlan, FirmwareTiming};

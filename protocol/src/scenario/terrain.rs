@@ -19,7 +19,7 @@
 //! (`[[world.change]]` with `slope`, `slope_direction`) without a collider moving under the
 //! robot. The relief itself cannot change during a run: see [`RELIEF_CHANGE_REFUSED`].
 
-use super::world::{Range, WorldSectionError};
+use super::range::{Range, WorldSectionError};
 use serde::{Deserialize, Serialize};
 
 /// The relief of the ground.

@@ -5,7 +5,7 @@
 
 use super::SensitivityError;
 use super::spec::Sensitivity;
-use crate::executor::Work;
+use crate::executor::{RunFailure, Work};
 use crate::experiment::table2::RunOutcome;
 use crate::experiment::table2::work::Table2Work;
 use std::ffi::OsString;
@@ -95,7 +95,7 @@ impl Work for SensitivityWork {
         work.shard(i)
     }
 
-    fn run(&self, index: usize) -> Result<RunOutcome, String> {
+    fn run(&self, index: usize) -> Result<RunOutcome, RunFailure> {
         let (work, i) = self.task(index);
         work.run(i)
     }

@@ -135,7 +135,7 @@ pub fn run_table2(
                 run.dir = run::run_dir(out, row, seed);
                 runs.push(run);
             }
-            Err(e) => failed.push(e),
+            Err(e) => failed.push(e.message),
         }
     }
     table::write_table_csv(&runs, out)?;

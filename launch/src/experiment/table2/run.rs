@@ -3,7 +3,7 @@
 
 use super::Table2Error;
 use super::spec::{Row, Table2};
-use crate::sim::run_with_master;
+use in_process::run_with_master;
 use indicatif::ProgressBar;
 use master_node::optimize::GeneKind;
 use master_node::setup::{OptimizationSummary, master_for};

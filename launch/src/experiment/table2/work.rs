@@ -4,7 +4,7 @@
 use super::Table2Error;
 use super::run::{RunOutcome, run_dir, run_one};
 use super::spec::{Row, Table2};
-use crate::executor::Work;
+use crate::executor::{RunFailure, Work};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
@@ -76,15 +76,15 @@ impl Work for Table2Work {
         run_dir(&self.out, row, seed).join(COMPLETE)
     }
 
-    fn run(&self, index: usize) -> Result<RunOutcome, String> {
+    fn run(&self, index: usize) -> Result<RunOutcome, RunFailure> {
         let (row, seed) = self.runs[index];
         // A run directory without its shard is what a killed run left: start it afresh.
         let dir = run_dir(&self.out, row, seed);
         if dir.exists() {
             std::fs::remove_dir_all(&dir)
-                .map_err(|e| format!("cannot clear {}: {e}", dir.display()))?;
+                .map_err(|e| RunFailure::new(format!("cannot clear {}: {e}", dir.display())))?;
         }
-        run_one(&self.table, row, seed, &self.out).map_err(|e| e.to_string())
+        run_one(&self.table, row, seed, &self.out).map_err(|e| RunFailure::of(&e))
     }
 
     fn task_args(&self) -> Vec<OsString> {

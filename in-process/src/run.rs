@@ -1,13 +1,14 @@
-//! `yamor sim`: run a robot in one process and write its run directory.
+//! A scenario run in one process, writing its run directory (`yamor sim`, `yamor optimize`,
+//! the experiments' runs).
 
+use crate::lockstep::{SimConfig, Simulation};
 use crate::run_dir::{RunDir, RunDirError, RunInfo, RunStatus};
-use crate::simulation::{SimConfig, Simulation};
 use indicatif::ProgressBar;
-use master_node::MasterLogic;
 use master_node::progress::OptimizationProgress;
 use master_node::records::{RecordError, Records};
 use master_node::setup::{OptimizerSetupError, master_for, master_in};
 use master_node::topology::TopologyLog;
+use master_node::{MasterLogic, OptimizingMasterError};
 use physics_server::BuildError;
 use physics_server::faults::FaultLog;
 use physics_server::records::{RecordsError, TickRecords};
@@ -17,7 +18,7 @@ use protocol::scenario::Scenario;
 use std::path::Path;
 use std::time::Instant;
 
-/// `yamor sim` failed.
+/// A run in one process failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     #[error("cannot build the robot's world: {0}")]
@@ -25,7 +26,7 @@ pub enum SimError {
     #[error(transparent)]
     RunDir(#[from] RunDirError),
     #[error("the master failed: {0}")]
-    Master(String),
+    Master(#[source] OptimizingMasterError),
     #[error(transparent)]
     Setup(#[from] OptimizerSetupError),
     #[error(transparent)]
@@ -34,8 +35,6 @@ pub enum SimError {
     Telemetry(#[from] RecordsError),
     #[error(transparent)]
     File(#[from] protocol::run_files::RecordError),
-    #[error(transparent)]
-    WorldFigure(#[from] crate::world_figure::WorldFigureError),
 }
 
 fn fault_error(path: &Path, source: std::io::Error) -> SimError {
@@ -80,17 +79,11 @@ pub fn run_with_master(
         status: Some(RunStatus::Running),
         reason: None,
     };
-    dir.write_info(&info)?;
-    let result = simulate(scenario, &dir, progress, master);
-    let ended = match &result {
-        Ok(_) => dir.finish(&info, RunStatus::Completed, None),
-        Err(e) => dir.finish(&info, RunStatus::Failed, Some(e.to_string())),
-    };
-    match (result, ended) {
-        (Err(e), _) => Err(e),
-        (Ok(_), Err(e)) => Err(e.into()),
-        (Ok(done), Ok(())) => Ok(done),
-    }
+    dir.record_run(
+        &info,
+        || simulate(scenario, &dir, progress, master),
+        |_| false,
+    )
 }
 
 /// The simulation of [`run_with_master`] in its run directory, `run.toml` written.
@@ -159,9 +152,8 @@ fn simulate(
     summary.write(dir.path())?;
     sim.broadcast().write(dir.path())?;
     if let Some(e) = sim.master_error() {
-        return Err(SimError::Master(e.to_string()));
+        return Err(SimError::Master(e.clone()));
     }
     records.finish(sim.master())?;
-    crate::world_figure::write(dir.path())?;
     Ok((summary, sim.into_master()))
 }

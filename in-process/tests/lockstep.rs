@@ -1,6 +1,6 @@
 //! The in-process simulation: determinism, and the library robots' gaits.
 
-use launch::{SimConfig, Simulation};
+use in_process::{SimConfig, Simulation};
 use physics_server::telemetry::TelemetryWriter;
 use protocol::Robot;
 use std::path::Path;

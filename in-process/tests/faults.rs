@@ -1,7 +1,7 @@
 //! Module failures in the in-process runner: orphans re-routed past a dead module lock to their
 //! new parent, a restarted module locks again, the dead joint follows the policy.
 
-use launch::simulation::{SimConfig, Simulation};
+use in_process::{SimConfig, Simulation};
 use module_node::Oscillator;
 use protocol::Robot;
 use protocol::fault::{FailedSet, coupling_source};

@@ -179,6 +179,36 @@ impl RunDir {
         })
     }
 
+    /// Runs `body` as the run `info` describes: `run.toml` says `running` before it starts and
+    /// how it ended after (`completed`, `interrupted` if `interrupted` says so of the result, or
+    /// `failed` with the error). The run's own error wins over one writing the end.
+    pub fn record_run<T, E>(
+        &self,
+        info: &RunInfo,
+        body: impl FnOnce() -> Result<T, E>,
+        interrupted: impl FnOnce(&T) -> bool,
+    ) -> Result<T, E>
+    where
+        E: From<RunDirError> + std::fmt::Display,
+    {
+        self.write_info(&RunInfo {
+            status: Some(RunStatus::Running),
+            reason: None,
+            ..info.clone()
+        })?;
+        let result = body();
+        let ended = match &result {
+            Ok(done) if interrupted(done) => self.finish(info, RunStatus::Interrupted, None),
+            Ok(_) => self.finish(info, RunStatus::Completed, None),
+            Err(e) => self.finish(info, RunStatus::Failed, Some(e.to_string())),
+        };
+        match (result, ended) {
+            (Err(e), _) => Err(e),
+            (Ok(_), Err(e)) => Err(e.into()),
+            (Ok(done), Ok(())) => Ok(done),
+        }
+    }
+
     /// The directory.
     pub fn path(&self) -> &Path {
         &self.path

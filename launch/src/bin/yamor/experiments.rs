@@ -1,0 +1,159 @@
+//! The experiments: `yamor experiment link-sweep | table2 | sensitivity`, and `yamor task`, one
+//! run of an experiment in its own process (what Slurm's array tasks run).
+
+use anyhow::{Context, Result, bail};
+use launch::console::{PlainEvery, Progress};
+use launch::executor::Executor;
+use std::path::PathBuf;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// `runs/<name>-<unix time>`.
+fn timestamped(name: &str) -> PathBuf {
+    let now = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    PathBuf::from("runs").join(format!("{name}-{now}"))
+}
+
+/// `--jobs`, else the number of cores.
+fn jobs_or_cores(jobs: Option<usize>) -> Result<usize> {
+    let jobs = jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    if jobs == 0 {
+        bail!("--jobs: needs at least one");
+    }
+    Ok(jobs)
+}
+
+fn runs_bar(what: &str) -> Progress {
+    Progress::new(
+        what,
+        &format!("{{spinner}} {what} {{bar:30}} {{pos}}/{{len}} runs ({{elapsed}}, {{eta}} left)"),
+        PlainEvery::Tenth,
+    )
+}
+
+pub(crate) fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
+    let context = || format!("yamor experiment link-sweep {}", args.file.display());
+    let resume = args.resume.is_some();
+    let out = args
+        .resume
+        .or(args.out)
+        .unwrap_or_else(|| timestamped("link-sweep"));
+    let jobs = jobs_or_cores(args.jobs)?;
+    let file = launch::experiment::Sweep::load(&args.file)
+        .with_context(context)?
+        .file;
+    let executor = Executor::choose(
+        file.executor,
+        file.slurm.as_ref(),
+        args.executor.executor,
+        &args.executor.slurm(),
+        jobs,
+    )
+    .with_context(context)?;
+    let progress = runs_bar("link sweep");
+    let results =
+        launch::experiment::link_sweep(&args.file, &out, &executor, resume, progress.bar())
+            .with_context(context)?;
+    progress.finish();
+    let runs: usize = results.iter().map(|c| c.runs.len()).sum();
+    println!(
+        "{} cells, {runs} runs; results.csv, report.md and plots in {}",
+        results.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+pub(crate) fn table2(args: launch::cli::Table2Args) -> Result<()> {
+    use launch::experiment::table2::{Table2, run_table2, table::markdown_table};
+    let context = || format!("yamor experiment table2 {}", args.file.display());
+    let mut table = Table2::load(&args.file)
+        .and_then(|t| t.with(args.seeds, args.minutes))
+        .with_context(context)?;
+    table.file.keep_telemetry |= args.keep_telemetry;
+    let resume = args.resume.is_some();
+    let out = args
+        .resume
+        .or(args.out)
+        .unwrap_or_else(|| timestamped("table2"));
+    let jobs = jobs_or_cores(args.jobs)?;
+    let executor = Executor::choose(
+        table.file.executor,
+        table.file.slurm.as_ref(),
+        args.executor.executor,
+        &args.executor.slurm(),
+        jobs,
+    )
+    .with_context(context)?;
+    let started = std::time::Instant::now();
+    let progress = runs_bar("table2");
+    let runs = run_table2(&table, &out, &executor, resume, progress.bar()).with_context(context)?;
+    progress.finish();
+    println!("{}", markdown_table(&runs));
+    let wall = started.elapsed().as_secs_f64();
+    let simulated: f64 = runs.iter().map(|r| r.summary.minutes).sum();
+    let run_walls: f64 = runs.iter().map(|r| r.wall).sum();
+    let on = match &executor {
+        Executor::Local { jobs } => format!("on {jobs} threads"),
+        Executor::Slurm(_) => "as Slurm tasks".to_string(),
+    };
+    println!(
+        "{} runs {on} in {wall:.0} s wall: {simulated:.0} simulated minutes, \
+         {:.2} wall s per simulated minute, {:.2}x parallel speed-up (sum of the runs' wall \
+         times / wall); table2.md, table2.csv, runs.csv and the figures in {}",
+        runs.len(),
+        wall / simulated.max(1e-9),
+        run_walls / wall.max(1e-9),
+        out.display()
+    );
+    Ok(())
+}
+
+pub(crate) fn sensitivity(args: launch::cli::SensitivityArgs) -> Result<()> {
+    use launch::experiment::sensitivity::{Sensitivity, run_sensitivity};
+    let context = || format!("yamor experiment sensitivity {}", args.file.display());
+    let grid = Sensitivity::load(&args.file)
+        .and_then(|g| g.with(args.seeds, args.minutes))
+        .with_context(context)?;
+    let resume = args.resume.is_some();
+    let out = (args.resume.or(args.out)).unwrap_or_else(|| timestamped("sensitivity"));
+    let (kind, slurm) = (args.executor.executor, args.executor.slurm());
+    let jobs = jobs_or_cores(args.jobs)?;
+    let (file_kind, file_slurm) = (grid.file.executor, grid.file.slurm.as_ref());
+    let executor =
+        Executor::choose(file_kind, file_slurm, kind, &slurm, jobs).with_context(context)?;
+    let started = std::time::Instant::now();
+    let progress = runs_bar("sensitivity");
+    let how = (resume, args.report_only);
+    let runs = run_sensitivity(&grid, &out, &executor, how, progress.bar());
+    progress.finish();
+    let runs = runs.with_context(context)?;
+    let simulated: f64 = runs.iter().flatten().map(|r| r.summary.minutes).sum();
+    println!(
+        "{} cells, {} runs in {:.0} s wall ({simulated:.0} simulated minutes); runs.csv, \
+         cells.csv, report.md and the heatmaps in {}",
+        runs.len(),
+        runs.iter().map(Vec::len).sum::<usize>(),
+        started.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// `yamor task` (hidden): one task of an experiment, as a Slurm array task runs it.
+pub(crate) fn task(args: launch::cli::TaskArgs) -> Result<()> {
+    launch::executor::task::run(args.kind, &args.out, args.index, args.generation).with_context(
+        || {
+            format!(
+                "yamor task {:?} {} --index {}",
+                args.kind,
+                args.out.display(),
+                args.index
+            )
+        },
+    )?;
+    Ok(())
+}

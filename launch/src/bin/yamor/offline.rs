@@ -1,0 +1,148 @@
+//! The offline commands: `yamor evolve` (the GA) and `yamor bench`.
+
+use anyhow::{Context, Result, bail};
+use launch::bench;
+use launch::cli::{BenchArgs, EvolveArgs};
+use launch::console::{PlainEvery, Progress};
+use launch::evolve::{EvolveOptions, EvolveSpec, run_evolution};
+use launch::executor::Executor;
+use protocol::Robot;
+use protocol::scenario::{OptimizerSpec, OptimizerStart, Scenario};
+use std::path::PathBuf;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+pub(crate) fn evolve(args: EvolveArgs) -> Result<()> {
+    let mut spec = EvolveSpec::load(&args.spec)?;
+    if let Some(threads) = args.threads {
+        spec.threads = Some(threads);
+    }
+    let (out, resume) = match (args.resume, args.out) {
+        (Some(dir), _) => (dir, true),
+        (None, Some(dir)) => (dir, false),
+        (None, None) => {
+            let now = SystemTime::now()
+                .duration_since(UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs());
+            let dir = format!("evolve-seed{}-{now}", spec.evolution.seed);
+            (PathBuf::from("runs").join(dir), false)
+        }
+    };
+    tracing::info!(
+        population = spec.evolution.population,
+        generations = spec.evolution.generations,
+        threads = spec.thread_count(),
+        out = %out.display(),
+        "evolve"
+    );
+    let progress = Progress::new(
+        "evolve",
+        "{spinner} {msg} {bar:30} {pos}/{len} genomes ({eta} left)",
+        PlainEvery::Message,
+    );
+    let executor = Executor::choose(
+        spec.executor,
+        spec.slurm.as_ref(),
+        args.executor.executor,
+        &args.executor.slurm(),
+        spec.thread_count(),
+    )
+    .with_context(|| format!("yamor evolve {}", args.spec.display()))?;
+    let options = EvolveOptions {
+        resume,
+        stop_after: args.stop_after,
+        executor: Some(executor),
+    };
+    let outcome = run_evolution(&spec, &args.spec, &out, &options, progress.bar())
+        .with_context(|| format!("yamor evolve {}", args.spec.display()))?;
+    progress.finish();
+    for s in &outcome.history {
+        println!(
+            "generation {:3}: best {:+.4} m/s, mean {:+.4}, worst {:+.4} ({} modules, {} DOF)",
+            s.generation, s.best, s.mean, s.worst, s.best_modules, s.best_dof
+        );
+    }
+    println!(
+        "{} evaluations in {:.1} s ({:.2} per second); best {:.4} m/s; {}; run directory {} \
+         (best.toml, generations.csv, fitness.png)",
+        outcome.evaluations,
+        outcome.wall_seconds,
+        outcome.evaluations as f64 / outcome.wall_seconds.max(1e-9),
+        outcome.best,
+        if outcome.finished {
+            "finished".to_string()
+        } else {
+            format!("stopped: resume with --resume {}", out.display())
+        },
+        out.display()
+    );
+    Ok(())
+}
+
+pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
+    if args.accuracy {
+        return accuracy(&args);
+    }
+    if let Some(spec_file) = &args.evolve {
+        let spec = EvolveSpec::load(spec_file)?;
+        let report = bench::bench_evolve(&spec, args.repeat);
+        println!("{report}");
+        return Ok(());
+    }
+    let robot = Robot::load(&args.robot)?;
+    if !(args.seconds.is_finite() && args.seconds > 0.0) {
+        bail!("--seconds: {} is not a positive duration", args.seconds);
+    }
+    println!(
+        "yamor bench: robot '{}' ({} modules)",
+        robot.name,
+        robot.len()
+    );
+    let report = bench::bench(&robot, args.seconds, args.repeat)?;
+    println!("{report}");
+    if args.processes {
+        let scenario = Scenario::for_robot(robot.clone(), args.robot.clone(), args.seconds, 0)?;
+        let report = bench::bench_processes(&scenario, &args.robot)?;
+        println!("{report}");
+    }
+    if args.optimize {
+        let mut scenario = Scenario::for_robot(robot, args.robot.clone(), args.seconds, 0)?;
+        scenario.file.optimizer = Some(OptimizerSpec {
+            start: OptimizerStart::Random,
+            symmetric: true,
+            stop_when_converged: false,
+        });
+        let report = bench::bench_processes(&scenario, &args.robot)?;
+        println!("{}", bench::OptimizationBenchReport(report));
+    }
+    Ok(())
+}
+
+/// `yamor bench --accuracy`: today's physics and every `--physics` configuration against the
+/// reference.
+fn accuracy(args: &BenchArgs) -> Result<()> {
+    let robots = args
+        .robot
+        .parent()
+        .map(std::path::Path::to_path_buf)
+        .unwrap_or_default();
+    let today = physics_server::WorldConfig::default();
+    // Today's physics with the friction 0.1 % higher: how far a trajectory drifts from a change
+    // that should not matter (the chaos floor of each figure).
+    let nudged = physics_server::WorldConfig {
+        friction: today.friction * 1.001,
+        ..today
+    };
+    let mut candidates = vec![
+        ("today".to_string(), today),
+        ("today mu+0.1%".to_string(), nudged),
+    ];
+    for text in &args.physics {
+        candidates.push((text.clone(), launch::accuracy::parse_physics(text)?));
+    }
+    let seconds = launch::accuracy::DISPLACEMENT_TIME;
+    let report = launch::accuracy::measure(&robots, &candidates, seconds, &|name| {
+        eprintln!("measuring {name}")
+    })?;
+    println!("{report}");
+    Ok(())
+}
