@@ -14,6 +14,16 @@ pub struct Limits {
     pub max_modules: usize,
     /// Largest number of oscillating modules of the phenotype (mirror copies included), >= 1.
     pub max_dof: usize,
+    /// Exact number of oscillating modules of the phenotype (mirror copies included), 1 to
+    /// `max_dof` and at most `max_modules`; absent: any number up to `max_dof`. The paper's
+    /// Fig. 2 robot has 11.
+    #[serde(default)]
+    pub dof: Option<usize>,
+    /// Whether every robot must be symmetric about its spine: every module docked off the plane
+    /// of symmetry of the spine starts a mirrored limb (the symmetric mapping throughout, as the
+    /// paper's Fig. 2 robot). False: unmirrored side limbs are allowed too.
+    #[serde(default)]
+    pub symmetric: bool,
 }
 
 impl Default for Limits {
@@ -21,6 +31,20 @@ impl Default for Limits {
         Limits {
             max_modules: 8,
             max_dof: 6,
+            dof: None,
+            symmetric: false,
+        }
+    }
+}
+
+impl Limits {
+    /// These limits without the exact number of oscillating modules (at most `dof` instead):
+    /// what a genome growing towards `dof` must fit on the way.
+    pub fn growing(&self) -> Limits {
+        Limits {
+            max_dof: self.dof.map_or(self.max_dof, |d| d.min(self.max_dof)),
+            dof: None,
+            ..*self
         }
     }
 }
@@ -197,6 +221,26 @@ impl EvolutionConfig {
                 "evolution.limits.max_dof",
                 "must be at least 1 (the root oscillates)",
             ));
+        }
+        if let Some(dof) = l.dof {
+            let problem = if dof < 1 {
+                Some("must be at least 1 (the root oscillates)".to_string())
+            } else if dof > l.max_dof {
+                Some(format!(
+                    "{dof} oscillating modules exceed evolution.limits.max_dof = {}",
+                    l.max_dof
+                ))
+            } else if dof > l.max_modules {
+                Some(format!(
+                    "{dof} oscillating modules exceed evolution.limits.max_modules = {}",
+                    l.max_modules
+                ))
+            } else {
+                None
+            };
+            if let Some(problem) = problem {
+                return Err(bad("evolution.limits.dof", problem));
+            }
         }
         let m = self.mutation;
         probability("evolution.mutation.control", m.control)?;

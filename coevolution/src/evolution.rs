@@ -14,7 +14,7 @@ use super::crossover::Crossover;
 use super::genome::{Genome, degrees_of_freedom};
 use super::mutation::Mutation;
 use super::selection::{Selection, elites};
-use super::validity::{Assembly, phenotype};
+use super::validity::{ATTEMPTS, Assembly, is_valid, phenotype};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -93,7 +93,9 @@ fn generator(seed: u64, generation: usize) -> ChaCha8Rng {
 }
 
 impl Evolution {
-    /// Generation 0: `config.population` random valid genomes.
+    /// Generation 0: `config.population` random valid genomes. With an exact number of
+    /// oscillating modules (`limits.dof`) that no random genome reaches under the other limits,
+    /// the error names `evolution.limits.dof`.
     pub fn new(config: EvolutionConfig, assembly: Assembly) -> Result<Evolution, ConfigError> {
         config.validate()?;
         let mut rng = generator(config.seed, 0);
@@ -108,7 +110,21 @@ impl Evolution {
                 ),
                 fitness: None,
             })
-            .collect();
+            .collect::<Vec<Individual>>();
+        if let Some(dof) = config.limits.dof
+            && population
+                .iter()
+                .any(|i| !is_valid(&i.genome, &config.limits, assembly))
+        {
+            return Err(ConfigError {
+                field: "evolution.limits.dof",
+                problem: format!(
+                    "no random genome reached exactly {dof} oscillating modules within {} modules \
+                     (mirror copies included) and the other limits in {ATTEMPTS} tries",
+                    config.limits.max_modules
+                ),
+            });
+        }
         Ok(Evolution {
             config,
             generation: 0,

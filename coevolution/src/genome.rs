@@ -236,6 +236,16 @@ impl Genome {
                 .any(|c| c != i && self.occupies(c, n.face.mirrored()))
     }
 
+    /// Whether the phenotype is symmetric about the spine: every node that leaves the plane of
+    /// symmetry from a node in it (a side face, or a quarter-turned dock) carries a mirror. The
+    /// spine is then the nodes in the plane, and everything else lies in mirrored limbs.
+    pub fn is_symmetric(&self) -> bool {
+        self.nodes.iter().enumerate().all(|(i, n)| match n.parent {
+            Some(p) if self.in_plane(p) && !self.in_plane(i) => n.mirror_phase.is_some(),
+            _ => true,
+        })
+    }
+
     /// Whether child `c` takes `face` of its parent (itself or its mirror image).
     fn occupies(&self, c: usize, face: Face) -> bool {
         let n = &self.nodes[c];
@@ -273,6 +283,7 @@ impl Genome {
                 "evolved by yamor evolve: {} genotype modules",
                 self.nodes.len()
             )),
+            provenance: None,
             modules,
         }
     }

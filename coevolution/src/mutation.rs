@@ -9,8 +9,8 @@
 //! The result goes through [`normalise`] and must be valid, or the operator is tried again.
 
 use super::config::{EvolutionConfig, MutationConfig};
-use super::genome::{Genome, Node};
-use super::validity::{ATTEMPTS, Assembly, MAX_ANGLE, is_valid, normalise};
+use super::genome::{Genome, Node, degrees_of_freedom};
+use super::validity::{ATTEMPTS, Assembly, MAX_ANGLE, is_valid, normalise, phenotype};
 use protocol::Role;
 use protocol::geometry::QuarterTurn;
 use protocol::units::MAX_ENERGY;
@@ -38,11 +38,16 @@ pub struct Mutation {
 }
 
 impl Mutation {
-    /// The mutation of a GA configuration.
+    /// The mutation of a GA configuration. Under `limits.symmetric` every new limb on a
+    /// mirrorable site is mirrored (an unmirrored one would be refused anyway).
     pub fn of(config: &EvolutionConfig) -> Mutation {
         Mutation {
             rates: config.mutation,
-            symmetry: config.symmetry,
+            symmetry: if config.limits.symmetric {
+                1.0
+            } else {
+                config.symmetry
+            },
         }
     }
 
@@ -78,7 +83,14 @@ impl Mutation {
     }
 
     /// A random valid genome of 1 to `max_nodes` nodes: a random root, then modules added one by
-    /// one on random nodes, each kept only if the genome stays valid.
+    /// one on random nodes, each kept only if the genome stays valid. With an exact number of
+    /// oscillating modules (`limits.dof`), modules are added (each kept if the genome stays
+    /// within [`Limits::growing`]) until the robot has exactly that many, whatever `max_nodes`;
+    /// a genome that gets stuck short of it is started again, at most [`ATTEMPTS`] times. If
+    /// every try got stuck, the result is not valid (see [`Evolution::new`]).
+    ///
+    /// [`Limits::growing`]: super::config::Limits::growing
+    /// [`Evolution::new`]: super::Evolution::new
     pub fn random_genome(
         &self,
         max_nodes: usize,
@@ -86,8 +98,38 @@ impl Mutation {
         assembly: Assembly,
         rng: &mut ChaCha8Rng,
     ) -> Genome {
-        let mut g = Genome::single(rng.random_range(RANDOM_MIN_ENERGY..=MAX_ENERGY));
-        let target = rng.random_range(1..=max_nodes.max(1));
+        let Some(dof) = limits.dof else {
+            let root = Genome::single(rng.random_range(RANDOM_MIN_ENERGY..=MAX_ENERGY));
+            let target = rng.random_range(1..=max_nodes.max(1));
+            return self.grow(root, target, limits, assembly, rng, |_| false);
+        };
+        let growing = limits.growing();
+        let mut g = Genome::single(MAX_ENERGY);
+        for _ in 0..ATTEMPTS {
+            let root = Genome::single(rng.random_range(RANDOM_MIN_ENERGY..=MAX_ENERGY));
+            g = self.grow(root, limits.max_modules, &growing, assembly, rng, |robot| {
+                degrees_of_freedom(robot) >= dof
+            });
+            if is_valid(&g, limits, assembly) {
+                break;
+            }
+        }
+        g
+    }
+
+    /// `root`, then modules added on random nodes, each kept if the genome stays valid under
+    /// `limits`, until it has `target` nodes, its phenotype satisfies `done`, or [`ATTEMPTS`]
+    /// tries per node went by.
+    fn grow(
+        &self,
+        root: Genome,
+        target: usize,
+        limits: &super::config::Limits,
+        assembly: Assembly,
+        rng: &mut ChaCha8Rng,
+        done: impl Fn(&protocol::Robot) -> bool,
+    ) -> Genome {
+        let mut g = root;
         let mut tries = 0;
         while g.len() < target && tries < ATTEMPTS * target {
             tries += 1;
@@ -95,8 +137,11 @@ impl Mutation {
             let parent = rng.random_range(0..next.len());
             if self.add_random_module(&mut next, parent, rng) {
                 let next = normalise(&next);
-                if is_valid(&next, limits, assembly) {
+                if let Some(robot) = phenotype(&next, limits, assembly) {
                     g = next;
+                    if done(&robot) {
+                        break;
+                    }
                 }
             }
         }

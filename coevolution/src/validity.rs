@@ -1,7 +1,8 @@
 //! What makes a genome valid, and the repair every operator's output goes through.
 //!
 //! A genome is valid when its robot file resolves (protocol's validation and symmetric mapping),
-//! the phenotype respects the [`Limits`], and the caller's assembly check accepts it. The
+//! the phenotype respects the [`Limits`] (modules, oscillating modules, exactly `dof` of them
+//! when set, symmetric about the spine when `symmetric` is set), and the caller's assembly check accepts it. The
 //! protocol does not check whether modules overlap in space; the physics server refuses robots
 //! whose parts interpenetrate in the initial pose. So the genetic algorithm takes the assembly
 //! check as a function ([`Assembly`]); `yamor evolve` passes the physics server's. An offspring
@@ -101,7 +102,11 @@ pub fn phenotype(genome: &Genome, limits: &Limits, assembly: Assembly) -> Option
         return None;
     }
     let robot = genome.to_robot("genome").ok()?;
-    let fits = robot.len() <= limits.max_modules && degrees_of_freedom(&robot) <= limits.max_dof;
+    let dof = degrees_of_freedom(&robot);
+    let fits = robot.len() <= limits.max_modules
+        && dof <= limits.max_dof
+        && limits.dof.is_none_or(|d| dof == d)
+        && (!limits.symmetric || genome.is_symmetric());
     (fits && assembly(&robot)).then_some(robot)
 }
 

@@ -20,6 +20,7 @@ fn config(seed: u64) -> EvolutionConfig {
         limits: Limits {
             max_modules: 12,
             max_dof: 9,
+            ..Limits::default()
         },
         ..EvolutionConfig::default()
     }

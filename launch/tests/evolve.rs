@@ -136,6 +136,7 @@ fn every_genome_the_operators_make_can_be_built_by_the_physics() {
         limits: Limits {
             max_modules: 16,
             max_dof: 16,
+            ..Limits::default()
         },
         ..EvolutionConfig::default()
     };

@@ -30,6 +30,11 @@ pub enum RobotErrorKind {
     Syntax(String),
     #[error("field 'name': {name:?}: {problem}")]
     BadName { name: String, problem: String },
+    #[error("field 'provenance.{field}': {problem}")]
+    Provenance {
+        field: &'static str,
+        problem: String,
+    },
     #[error("no [[module]] entries")]
     NoModules,
     #[error("{count} modules (after mirroring) is more than the limit of {limit}")]

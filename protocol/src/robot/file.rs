@@ -26,6 +26,10 @@ pub struct RobotFile {
     /// Free text for people.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
+    /// Where the robot came from, for a robot a genetic algorithm evolved; the simulation does
+    /// not read it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
     /// The modules, in any order; exactly one has no parent (the root).
     #[serde(rename = "module", default)]
     pub modules: Vec<ModuleSpec>,
@@ -74,4 +78,30 @@ pub struct MirrorSpec {
     /// limb are always named `<id>-m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub id: Option<String>,
+}
+
+/// Where an evolved robot came from: the `yamor evolve` run whose product it is (optional
+/// `[provenance]` table of a robot file).
+///
+/// ```toml
+/// [provenance]
+/// spec = "experiments/evolve-fig2.toml"  # the GA's spec file, as run
+/// seed = 1                                # the GA's seed
+/// generation = 17                         # the generation whose best this robot is (0: random start)
+/// fitness = 0.12                          # its fitness in the GA, m/s
+/// commit = "4c35921"                      # the commit of the code that ran the GA
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Provenance {
+    /// The spec file of the run, as a path relative to the repository; not empty.
+    pub spec: String,
+    /// The genetic algorithm's seed.
+    pub seed: u64,
+    /// The generation whose best genome this robot is, from 0 (the random start).
+    pub generation: usize,
+    /// The genome's fitness in that run, m/s (the spec's measure of forward speed); finite.
+    pub fitness: f64,
+    /// The commit of the code that ran the GA: 7 to 40 lowercase hexadecimal digits.
+    pub commit: String,
 }

@@ -16,7 +16,7 @@ mod resolve;
 pub use resolve::{MAX_ID_LENGTH, MAX_NAME_LENGTH, is_reserved_name};
 
 pub use error::{RobotError, RobotErrorKind};
-pub use file::{MirrorSpec, ModuleSpec, RobotFile};
+pub use file::{MirrorSpec, ModuleSpec, Provenance, RobotFile};
 
 use crate::geometry::{Face, QuarterTurn};
 use serde::{Deserialize, Serialize};
@@ -172,6 +172,7 @@ impl Robot {
         RobotFile {
             name: self.name.clone(),
             description: self.genotype.description.clone(),
+            provenance: self.genotype.provenance.clone(),
             modules,
         }
     }

@@ -1,7 +1,7 @@
 //! Validation of a robot file and the symmetric genotype-to-phenotype mapping.
 
 use super::error::{RobotError, RobotErrorKind as K};
-use super::file::{ModuleSpec, RobotFile};
+use super::file::{ModuleSpec, Provenance, RobotFile};
 use super::{Dock, MAX_MODULES, Module, Robot, Role};
 use crate::geometry::{Face, HINGE_LIMIT, QuarterTurn};
 use crate::units::{MAX_ENERGY, check_energy};
@@ -151,8 +151,33 @@ pub(super) fn resolve(genotype: RobotFile, file: Option<&Path>) -> Result<Robot,
     })
 }
 
+/// Checks the `[provenance]` table: a spec named, a finite fitness, a commit in hexadecimal.
+fn check_provenance(p: &Provenance) -> Result<(), K> {
+    let bad = |field: &'static str, problem: String| K::Provenance { field, problem };
+    if p.spec.trim().is_empty() {
+        return Err(bad("spec", "is empty: name the GA's spec file".into()));
+    }
+    if !p.fitness.is_finite() {
+        return Err(bad("fitness", format!("{} m/s is not finite", p.fitness)));
+    }
+    let hex = p
+        .commit
+        .chars()
+        .all(|c| c.is_ascii_digit() || ('a'..='f').contains(&c));
+    if !(7..=40).contains(&p.commit.len()) || !hex {
+        return Err(bad(
+            "commit",
+            format!("{:?} is not 7 to 40 lowercase hexadecimal digits", p.commit),
+        ));
+    }
+    Ok(())
+}
+
 fn resolve_modules(g: &RobotFile) -> Result<Vec<Module>, K> {
     check_robot_name(&g.name)?;
+    if let Some(p) = &g.provenance {
+        check_provenance(p)?;
+    }
     if g.modules.is_empty() {
         return Err(K::NoModules);
     }

@@ -281,3 +281,25 @@ fn the_library_robots_resolve() {
     assert_eq!(count("crawler.toml").0, 6);
     assert_eq!(count("quadruped.toml").0, 11);
 }
+
+#[test]
+fn a_provenance_table_is_kept_through_the_explicit_file_and_its_bad_fields_are_named() {
+    let provenance = "[provenance]\nspec = \"experiments/evolve-fig2.toml\"\nseed = 1\n\
+                      generation = 7\nfitness = 0.125\ncommit = \"4c35921\"\n";
+    let text = QUAD.replacen("name = \"t\"\n", &format!("name = \"t\"\n{provenance}"), 1);
+    let robot = Robot::from_toml(&text, None).expect("valid");
+    let p = robot.genotype.provenance.clone().expect("kept");
+    assert_eq!((p.seed, p.generation, p.fitness), (1, 7, 0.125));
+    assert_eq!(robot.to_explicit_file().provenance, Some(p));
+    let with = |from: &str, to: &str| text.replace(from, to);
+    let e = err(&with("fitness = 0.125", "fitness = nan"));
+    assert!(e.contains("provenance.fitness"), "{e}");
+    let e = err(&with("\"4c35921\"", "\"main\""));
+    assert!(e.contains("provenance.commit"), "{e}");
+    let e = err(&with("\"experiments/evolve-fig2.toml\"", "\" \""));
+    assert!(e.contains("provenance.spec"), "{e}");
+    let e = err(&with("seed = 1\n", "seed = 1\nweather = \"fine\"\n"));
+    assert!(e.contains("weather"), "{e}");
+    let e = err(&with("generation = 7\n", ""));
+    assert!(e.contains("generation"), "{e}");
+}
