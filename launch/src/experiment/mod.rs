@@ -11,7 +11,8 @@
 //! - [`metrics`]: what one run measured (phase-lock error, time to lock, speed);
 //! - [`output`]: `results.csv` and `report.md`; [`plot`]: heatmaps as PNG and SVG; [`lines`]:
 //!   the phase error against latency, with the analytic predictions;
-//! - [`powell`]: online optimisation under a link (the sweep's `[powell]` section).
+//! - [`powell`]: online optimisation under a link (the sweep's `[powell]` section);
+//!   [`powell_plots`]: the phases it chose against latency, as lines and heatmaps.
 
 pub mod cell;
 pub mod heatmap;
@@ -21,6 +22,7 @@ pub mod metrics;
 pub mod output;
 pub mod plot;
 pub mod powell;
+pub mod powell_plots;
 pub mod sensitivity;
 pub mod sweep;
 pub mod table2;
@@ -33,7 +35,7 @@ use std::path::Path;
 
 /// `yamor experiment link-sweep`: loads the sweep file, runs it with `executor` and writes
 /// `sweep.toml` (the file as run, without its executor), `results.csv`, `report.md` and the
-/// plots into `out`; with a `[powell]` section also `powell.csv` and the report's section on it. `out` must not hold a sweep yet, unless `resume`: then it must hold this
+/// plots into `out`; with a `[powell]` section also `powell.csv`, its figures and the report's section on it. `out` must not hold a sweep yet, unless `resume`: then it must hold this
 /// sweep, and the runs whose run directories are complete are not run again.
 pub fn link_sweep(
     file: &Path,
@@ -101,6 +103,7 @@ pub fn link_sweep(
     let optimised = powell::run_powell(&sweep, out, executor, progress)?;
     if !optimised.is_empty() {
         powell::write_csv(&sweep, &optimised, out)?;
+        powell_plots::write_plots(&sweep, &optimised, out)?;
         let path = out.join("report.md");
         let mut text = std::fs::read_to_string(&path).map_err(io(&path))?;
         text.push_str(&powell::report(&sweep, &optimised));

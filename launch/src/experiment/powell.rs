@@ -126,6 +126,10 @@ pub struct PowellResult {
     pub speed_after: f64,
     /// The best gait's phi of every phase gene, rad, in gene order.
     pub phases: Vec<f64>,
+    /// Fitness evaluations that ended within the run.
+    pub evaluations: usize,
+    /// Powell iterations completed within the run (each searches every direction once).
+    pub iterations: usize,
 }
 
 /// The runs of a sweep's `[powell]` section: policy by policy, latency by latency, start by
@@ -257,6 +261,8 @@ pub fn run_one(sweep: &Sweep, run: &PowellRun) -> Result<PowellResult, String> {
         initial_speed: summary.initial_speed,
         speed_after: summary.speed_after_powell,
         phases,
+        evaluations: summary.fitness_evaluations,
+        iterations: summary.powell_iterations,
     })
 }
 
@@ -383,6 +389,8 @@ pub fn write_csv(sweep: &Sweep, results: &[PowellResult], dir: &Path) -> Result<
         "seed",
         "initial_speed_m_s",
         "speed_after_m_s",
+        "evaluations",
+        "iterations",
     ]
     .map(String::from)
     .to_vec();
@@ -396,6 +404,8 @@ pub fn write_csv(sweep: &Sweep, results: &[PowellResult], dir: &Path) -> Result<
             r.seed.to_string(),
             r.initial_speed.to_string(),
             r.speed_after.to_string(),
+            r.evaluations.to_string(),
+            r.iterations.to_string(),
         ];
         row.extend(r.phases.iter().map(f64::to_string));
         w.write_record(&row).map_err(error)?;
@@ -406,31 +416,22 @@ pub fn write_csv(sweep: &Sweep, results: &[PowellResult], dir: &Path) -> Result<
     })
 }
 
-/// Mean over the phase genes of phi - phi_reference, each wrapped to (-pi, pi], rad.
-fn mean_shift(phases: &[f64], reference: &[f64]) -> Option<f64> {
-    if phases.is_empty() || phases.len() != reference.len() {
-        return None;
-    }
-    let sum: f64 = phases
-        .iter()
-        .zip(reference)
-        .map(|(a, b)| super::metrics::wrap(a - b))
-        .sum();
-    Some(sum / phases.len() as f64)
-}
-
 /// The report's section on the optimisation runs (Markdown).
 pub fn report(sweep: &Sweep, results: &[PowellResult]) -> String {
+    use super::powell_plots::{compensating_shift, mean_shift};
     use std::fmt::Write as _;
     let Some(spec) = &sweep.file.powell else {
         return String::new();
     };
+    let reference = spec.latency[0];
     let mut md = format!(
         "\n## Online optimisation under the link\n\nPowell's method for {} simulated minutes \
          per run (symmetric vector), seeds {:?}, loss {}. \"phi shift\" is the mean over the \
-         phase genes of the best gait's phi minus the phi of the same start and seed without \
-         latency; if Powell compensated the latency's lag exactly it would be the predicted \
-         shift, -(lag(latency) - lag(0)) (docs/model.md). Every run: `powell.csv`.\n",
+         phase genes and seeds of the best gait's phi minus the phi of the same start and seed \
+         at {reference} ms; if Powell compensated the latency's lag exactly it would be the \
+         compensating shift, -(lag(latency) - lag({reference} ms)) (docs/model.md). Every run, \
+         every gene: `powell.csv`; figures: `powell_phi_shift`, `powell_speed`, \
+         `powell_speed_after`, `powell_phi_genes-*`.\n",
         spec.minutes, spec.seeds, spec.loss
     );
     for &policy in &sweep.file.policies {
@@ -439,7 +440,8 @@ pub fn report(sweep: &Sweep, results: &[PowellResult]) -> String {
             let _ = write!(
                 md,
                 "\n{policy}, from the {} start:\n\n| latency (ms) | speed before (m/s) | \
-                 speed after (m/s) | phi shift (rad) | predicted shift (rad) |\n|---|---|---|---|---|\n",
+                 speed after (m/s) | evaluations | iterations | phi shift (rad) | compensating \
+                 shift (rad) |\n|---|---|---|---|---|---|---|\n",
                 if name == "robot" {
                     "robot file's"
                 } else {
@@ -454,28 +456,15 @@ pub fn report(sweep: &Sweep, results: &[PowellResult]) -> String {
                 let n = these.len().max(1) as f64;
                 let before = these.iter().map(|r| r.initial_speed).sum::<f64>() / n;
                 let after = these.iter().map(|r| r.speed_after).sum::<f64>() / n;
-                let shifts: Vec<f64> = these
-                    .iter()
-                    .filter_map(|r| {
-                        let reference = results.iter().find(|z| {
-                            z.policy == policy
-                                && z.start == name
-                                && z.seed == r.seed
-                                && z.latency == spec.latency[0]
-                        })?;
-                        mean_shift(&r.phases, &reference.phases)
-                    })
-                    .collect();
-                let shift = if shifts.is_empty() {
-                    "-".to_string()
-                } else {
-                    format!("{:+.3}", shifts.iter().sum::<f64>() / shifts.len() as f64)
-                };
-                let predicted = -(super::lines::predicted_lag(policy, latency)
-                    - super::lines::predicted_lag(policy, spec.latency[0]));
+                let evaluations = these.iter().map(|r| r.evaluations as f64).sum::<f64>() / n;
+                let iterations = these.iter().map(|r| r.iterations as f64).sum::<f64>() / n;
+                let shift = mean_shift(results, policy, name, latency, reference)
+                    .map_or("-".to_string(), |s| format!("{s:+.3}"));
+                let predicted = compensating_shift(policy, latency, reference);
                 let _ = writeln!(
                     md,
-                    "| {latency} | {before:.4} | {after:.4} | {shift} | {predicted:+.3} |"
+                    "| {latency} | {before:.4} | {after:.4} | {evaluations:.1} | {iterations:.1} \
+                     | {shift} | {predicted:+.3} |"
                 );
             }
         }

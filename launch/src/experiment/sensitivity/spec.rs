@@ -382,6 +382,7 @@ impl Sensitivity {
                 trajectory_window: 40.0,
                 keep_telemetry: false,
                 world: Some(world),
+                firmware: None,
                 executor: None,
                 slurm: None,
             };

@@ -11,6 +11,8 @@
 //! keep_telemetry = false           # keep telemetry.csv and poses.csv of every run, not the first's
 //! [world]                          # optional: the world of every run, as in a scenario
 //! friction = 0.8
+//! [firmware]                       # optional: the firmware of every run (absent: hold, the paper's)
+//! parent_state = "extrapolate-synced"
 //! executor = "local"               # or "slurm": every run a Slurm array task (docs/cluster.md)
 //! [slurm]                          # optional: partition, account, time_limit, cpus_per_task, ...
 //! partition = "main"
@@ -90,6 +92,10 @@ pub struct Table2File {
     /// defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub world: Option<protocol::scenario::WorldSection>,
+    /// The firmware of every run, as a scenario's `[firmware]` section (absent: `hold`, the
+    /// paper's; `extrapolate-synced` gives the table as measured before the policies existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub firmware: Option<protocol::scenario::FirmwareSection>,
     /// Where the runs are executed (`--executor` overrides it); not part of the table as run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub executor: Option<ExecutorKind>,
@@ -242,6 +248,7 @@ impl Table2 {
             .map_err(Table2Error::Scenario)?;
         let mut file = base.file;
         file.world = self.file.world.clone();
+        file.firmware = self.file.firmware;
         file.optimizer = Some(OptimizerSpec {
             start: match row {
                 Row::Random => OptimizerStart::Random,
@@ -268,5 +275,36 @@ impl Table2 {
             &self.path,
         )
         .map_err(Table2Error::Scenario)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use protocol::clock::ParentState;
+
+    fn table(extra: &str) -> (tempfile::TempDir, Table2) {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let robot = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/eleven.toml");
+        let path = dir.path().join("t.toml");
+        let text = format!(
+            "robot = {:?}\nseeds = 1\nminutes = 1.0\nfail = \"shoulder\"\n{extra}",
+            robot.display().to_string()
+        );
+        std::fs::write(&path, text).expect("write");
+        let table = Table2::load(&path).expect("valid");
+        (dir, table)
+    }
+
+    #[test]
+    fn every_row_runs_under_the_firmware_section_s_policy_and_hold_without_one() {
+        let (_a, synced) = table("[firmware]\nparent_state = \"extrapolate-synced\"\n");
+        let (_b, plain) = table("");
+        for row in Row::ALL {
+            let s = synced.scenario(row, 1).expect("scenario");
+            assert_eq!(s.timing().parent_state, ParentState::ExtrapolateSynced);
+            let p = plain.scenario(row, 1).expect("scenario");
+            assert_eq!(p.timing().parent_state, ParentState::Hold);
+        }
     }
 }
