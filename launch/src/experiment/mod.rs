@@ -23,6 +23,7 @@ pub mod output;
 pub mod plot;
 pub mod powell;
 pub mod powell_plots;
+pub mod powell_spec;
 pub mod sensitivity;
 pub mod sweep;
 pub mod table2;

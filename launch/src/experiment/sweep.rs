@@ -104,7 +104,7 @@ pub struct SweepFile {
     pub slurm: Option<SlurmOptions>,
     /// Online optimisation under some of the links ([`super::powell`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub powell: Option<super::powell::PowellSpec>,
+    pub powell: Option<super::powell_spec::PowellSpec>,
 }
 
 /// A number or a list of numbers, as a list.
@@ -268,7 +268,7 @@ impl Sweep {
         }
         if let Some(powell) = &file.powell {
             powell
-                .validate(&file)
+                .validate(file.jitter)
                 .map_err(|(name, problem)| field(name, problem))?;
         }
         if !(file.lock_threshold.is_finite() && file.lock_threshold > 0.0) {
