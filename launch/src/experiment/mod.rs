@@ -107,7 +107,7 @@ pub fn link_sweep(
         powell_plots::write_plots(&sweep, &optimised, out)?;
         let path = out.join("report.md");
         let mut text = std::fs::read_to_string(&path).map_err(io(&path))?;
-        text.push_str(&powell::report(&sweep, &optimised));
+        text.push_str(&powell_plots::report(&sweep, &optimised));
         std::fs::write(&path, text).map_err(io(&path))?;
     }
     Ok(results)

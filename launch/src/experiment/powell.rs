@@ -90,7 +90,7 @@ pub fn runs(sweep: &Sweep) -> Vec<PowellRun> {
     out
 }
 
-fn start_name(start: OptimizerStart) -> &'static str {
+pub(super) fn start_name(start: OptimizerStart) -> &'static str {
     match start {
         OptimizerStart::Robot => "robot",
         OptimizerStart::Random => "random",
@@ -364,60 +364,4 @@ pub fn write_csv(sweep: &Sweep, results: &[PowellResult], dir: &Path) -> Result<
         path: path.clone(),
         message: e.to_string(),
     })
-}
-
-/// The report's section on the optimisation runs (Markdown).
-pub fn report(sweep: &Sweep, results: &[PowellResult]) -> String {
-    use super::powell_plots::{compensating_shift, mean_shift};
-    use std::fmt::Write as _;
-    let Some(spec) = &sweep.file.powell else {
-        return String::new();
-    };
-    let reference = spec.latency[0];
-    let mut md = format!(
-        "\n## Online optimisation under the link\n\nPowell's method for {} simulated minutes \
-         per run (symmetric vector), seeds {:?}, loss {}. \"phi shift\" is the mean over the \
-         phase genes and seeds of the best gait's phi minus the phi of the same start and seed \
-         at {reference} ms; if Powell compensated the latency's lag exactly it would be the \
-         compensating shift, -(lag(latency) - lag({reference} ms)) (docs/model.md). Every run, \
-         every gene: `powell.csv`; figures: `powell_phi_shift`, `powell_speed`, \
-         `powell_speed_after`, `powell_phi_genes-*`.\n",
-        spec.minutes, spec.seeds, spec.loss
-    );
-    for &policy in &sweep.file.policies {
-        for &start in &spec.starts {
-            let name = start_name(start);
-            let _ = write!(
-                md,
-                "\n{policy}, from the {} start:\n\n| latency (ms) | speed before (m/s) | \
-                 speed after (m/s) | evaluations | iterations | phi shift (rad) | compensating \
-                 shift (rad) |\n|---|---|---|---|---|---|---|\n",
-                if name == "robot" {
-                    "robot file's"
-                } else {
-                    "random"
-                }
-            );
-            for &latency in &spec.latency {
-                let these: Vec<&PowellResult> = results
-                    .iter()
-                    .filter(|r| r.policy == policy && r.start == name && r.latency == latency)
-                    .collect();
-                let n = these.len().max(1) as f64;
-                let before = these.iter().map(|r| r.initial_speed).sum::<f64>() / n;
-                let after = these.iter().map(|r| r.speed_after).sum::<f64>() / n;
-                let evaluations = these.iter().map(|r| r.evaluations as f64).sum::<f64>() / n;
-                let iterations = these.iter().map(|r| r.iterations as f64).sum::<f64>() / n;
-                let shift = mean_shift(results, policy, name, latency, reference)
-                    .map_or("-".to_string(), |s| format!("{s:+.3}"));
-                let predicted = compensating_shift(policy, latency, reference);
-                let _ = writeln!(
-                    md,
-                    "| {latency} | {before:.4} | {after:.4} | {evaluations:.1} | {iterations:.1} \
-                     | {shift} | {predicted:+.3} |"
-                );
-            }
-        }
-    }
-    md
 }

@@ -6,7 +6,8 @@
 //! - `powell_speed.svg`/`.png`: the speed before and after against latency;
 //! - `powell_phi_genes-<policy>-<start>.svg`/`.png`: heatmaps of every phase gene's shift over
 //!   latency (mean over seeds);
-//! - `powell_speed_after.svg`/`.png`: a heatmap of the speed after over policy and start x latency.
+//! - `powell_speed_after.svg`/`.png`: a heatmap of the speed after over policy and start x latency;
+//! - [`report`]: the report's section on the optimisation runs, the same figures as a table.
 
 use super::heatmap::Heatmap;
 use super::powell::{PowellResult, phase_genes};
@@ -269,6 +270,61 @@ pub fn write_plots(sweep: &Sweep, results: &[PowellResult], dir: &Path) -> Resul
     }
     .write(dir, "powell_speed_after")
     .map_err(write_error)
+}
+
+/// The report's section on the optimisation runs (Markdown).
+pub fn report(sweep: &Sweep, results: &[PowellResult]) -> String {
+    use std::fmt::Write as _;
+    let Some(spec) = &sweep.file.powell else {
+        return String::new();
+    };
+    let reference = spec.latency[0];
+    let mut md = format!(
+        "\n## Online optimisation under the link\n\nPowell's method for {} simulated minutes \
+         per run (symmetric vector), seeds {:?}, loss {}. \"phi shift\" is the mean over the \
+         phase genes and seeds of the best gait's phi minus the phi of the same start and seed \
+         at {reference} ms; if Powell compensated the latency's lag exactly it would be the \
+         compensating shift, -(lag(latency) - lag({reference} ms)) (docs/model.md). Every run, \
+         every gene: `powell.csv`; figures: `powell_phi_shift`, `powell_speed`, \
+         `powell_speed_after`, `powell_phi_genes-*`.\n",
+        spec.minutes, spec.seeds, spec.loss
+    );
+    for &policy in &sweep.file.policies {
+        for &start in &spec.starts {
+            let name = super::powell::start_name(start);
+            let _ = write!(
+                md,
+                "\n{policy}, from the {} start:\n\n| latency (ms) | speed before (m/s) | \
+                 speed after (m/s) | evaluations | iterations | phi shift (rad) | compensating \
+                 shift (rad) |\n|---|---|---|---|---|---|---|\n",
+                if name == "robot" {
+                    "robot file's"
+                } else {
+                    "random"
+                }
+            );
+            for &latency in &spec.latency {
+                let these: Vec<&PowellResult> = results
+                    .iter()
+                    .filter(|r| r.policy == policy && r.start == name && r.latency == latency)
+                    .collect();
+                let n = these.len().max(1) as f64;
+                let before = these.iter().map(|r| r.initial_speed).sum::<f64>() / n;
+                let after = these.iter().map(|r| r.speed_after).sum::<f64>() / n;
+                let evaluations = these.iter().map(|r| r.evaluations as f64).sum::<f64>() / n;
+                let iterations = these.iter().map(|r| r.iterations as f64).sum::<f64>() / n;
+                let shift = mean_shift(results, policy, name, latency, reference)
+                    .map_or("-".to_string(), |s| format!("{s:+.3}"));
+                let predicted = compensating_shift(policy, latency, reference);
+                let _ = writeln!(
+                    md,
+                    "| {latency} | {before:.4} | {after:.4} | {evaluations:.1} | {iterations:.1} \
+                     | {shift} | {predicted:+.3} |"
+                );
+            }
+        }
+    }
+    md
 }
 
 #[cfg(test)]
