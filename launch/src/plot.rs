@@ -50,6 +50,17 @@ pub struct PlotError {
 /// Size of both images, px.
 const SIZE: (u32, u32) = (900, 560);
 
+/// The colours of a plot's lines, in order (RGB), for plots that draw a line per policy, start
+/// or gene.
+pub const LINE_COLORS: [(u8, u8, u8); 6] = [
+    (31, 119, 180),
+    (214, 39, 40),
+    (44, 160, 44),
+    (148, 103, 189),
+    (255, 127, 14),
+    (23, 190, 207),
+];
+
 /// The font family every plot's text names.
 pub const FONT: &str = "sans-serif";
 

@@ -9,14 +9,7 @@ use protocol::clock::ParentState;
 use protocol::units::{TAU, TICK};
 use std::path::Path;
 
-const COLORS: [(u8, u8, u8); 6] = [
-    (31, 119, 180),
-    (214, 39, 40),
-    (44, 160, 44),
-    (148, 103, 189),
-    (255, 127, 14),
-    (23, 190, 207),
-];
+use crate::plot::LINE_COLORS as COLORS;
 
 /// Delay of a state at its arrival with `latency` ms on its link, s (the bus tick included).
 pub fn arrival_delay(latency: f64) -> f64 {

@@ -16,14 +16,7 @@ use crate::plot::{Plot, Series};
 use protocol::clock::ParentState;
 use std::path::Path;
 
-const COLORS: [(u8, u8, u8); 6] = [
-    (31, 119, 180),
-    (214, 39, 40),
-    (44, 160, 44),
-    (148, 103, 189),
-    (255, 127, 14),
-    (23, 190, 207),
-];
+use crate::plot::LINE_COLORS as COLORS;
 
 /// The run of the same policy, start and seed as `run` at the reference latency `reference` ms.
 pub fn reference_of<'a>(
