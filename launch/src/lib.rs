@@ -38,13 +38,21 @@ pub mod world_figure;
 /// text so far does not already hold it (error types that print their source, as most here do,
 /// would otherwise show it twice, as `{:#}` does).
 pub fn one_sentence(error: &anyhow::Error) -> String {
+    sentence_of(error.as_ref())
+}
+
+/// [`one_sentence`] of any error and its sources (an experiment run's failure, which crosses to
+/// the experiment in its shard as this sentence: `executor::RunFailure`).
+pub fn sentence_of(error: &(dyn std::error::Error + 'static)) -> String {
     let mut text = error.to_string();
-    for cause in error.chain().skip(1) {
-        let cause = cause.to_string();
-        if !text.contains(&cause) {
+    let mut source = error.source();
+    while let Some(cause) = source {
+        let cause_text = cause.to_string();
+        if !text.contains(&cause_text) {
             text.push_str(": ");
-            text.push_str(&cause);
+            text.push_str(&cause_text);
         }
+        source = cause.source();
     }
     text
 }

@@ -204,17 +204,9 @@ pub struct RunFailure {
 impl RunFailure {
     /// `error` and its sources as one sentence.
     pub fn of(error: &(dyn std::error::Error + 'static)) -> RunFailure {
-        let mut message = error.to_string();
-        let mut source = error.source();
-        while let Some(cause) = source {
-            let cause_text = cause.to_string();
-            if !message.contains(&cause_text) {
-                message.push_str(": ");
-                message.push_str(&cause_text);
-            }
-            source = cause.source();
+        RunFailure {
+            message: crate::sentence_of(error),
         }
-        RunFailure { message }
     }
 
     /// A failure the run itself states.
