@@ -24,6 +24,10 @@ pub struct FirmwareConfig {
     pub has_oscillator: bool,
     /// The module whose oscillator this one couples to (its nearest oscillating ancestor), if any.
     pub coupling_source: Option<ModuleIndex>,
+    /// The module whose copies of the coupling source's states this one takes: its docking
+    /// parent, which sends its own state or relays its parent's (the nearest live ancestor once
+    /// the master has re-routed around failed ones). `None` for the root.
+    pub delivery_parent: Option<ModuleIndex>,
     /// Joint angle the oscillation is centred on, rad (the module's initial angle).
     pub offset: f64,
     /// E, rad^2.
@@ -53,6 +57,7 @@ impl FirmwareConfig {
             role: m.role,
             has_oscillator: m.has_oscillator(),
             coupling_source: robot.coupling_source(index),
+            delivery_parent: m.parent(),
             offset: m.angle,
             energy: m.energy,
             phase: m.phase,
@@ -68,8 +73,13 @@ impl FirmwareConfig {
 pub enum Inbound {
     /// The master's topology: the failed modules, to re-route around.
     Topology(FailedSet),
-    /// A (possibly relayed) oscillator state from upstream.
-    State(StateMessage),
+    /// An oscillator state from upstream, as ancestor `from` sent it: its own, or relayed.
+    State {
+        /// The ancestor whose link delivered it.
+        from: ModuleIndex,
+        /// The state.
+        state: StateMessage,
+    },
     /// New CPG parameters from the master.
     Parameters(ParameterMessage),
 }
@@ -157,14 +167,16 @@ impl Firmware {
         self
     }
 
-    /// Applies the topology `failed`: couples to the nearest live oscillating ancestor (every
-    /// ancestor's states reach the module; it keeps its coupling source's). A new coupling source
-    /// starts from no parent state.
+    /// Applies the topology `failed`: takes states from the nearest live ancestor and couples to
+    /// the nearest live oscillating ancestor (every ancestor's states reach the module; it keeps
+    /// its coupling source's as its delivery parent sent them). A new coupling source starts from
+    /// no parent state.
     fn apply_topology(&mut self, failed: FailedSet) {
         let Some(robot) = self.robot.clone() else {
             return;
         };
         let me = self.config.index;
+        self.config.delivery_parent = fault::delivery_parent(&robot, me, failed);
         let source = fault::coupling_source(&robot, me, failed);
         if source != self.config.coupling_source {
             tracing::info!(module = me, ?source, "re-routed: coupling to a new parent");
@@ -218,9 +230,9 @@ impl Firmware {
         }
         for message in inbox {
             match *message {
-                Inbound::State(s) => {
-                    if self.accept_state(s, tick) {
-                        relay = Some(s);
+                Inbound::State { from, state } => {
+                    if self.accept_state(from, state, tick) {
+                        relay = Some(state);
                     }
                 }
                 Inbound::Parameters(p) => {
@@ -276,9 +288,10 @@ impl Firmware {
         out
     }
 
-    /// Keeps a parent state delivered at tick `tick` if it comes from the coupling source, is
-    /// finite and is not older than the one held. Returns whether it was kept.
-    fn accept_state(&mut self, s: StateMessage, tick: Tick) -> bool {
+    /// Keeps a parent state that ancestor `from` delivered at tick `tick` if it is the coupling
+    /// source's, came from the delivery parent, is finite and is not older than the one held.
+    /// Returns whether it was kept.
+    fn accept_state(&mut self, from: ModuleIndex, s: StateMessage, tick: Tick) -> bool {
         // A NaN or infinite state (a broken sender) would make the coupling, and so this
         // oscillator and every descendant, NaN: it is refused and counted.
         if !(s.x.is_finite() && s.v.is_finite() && s.x.hypot(s.v).is_finite()) {
@@ -286,8 +299,12 @@ impl Firmware {
             return false;
         }
         // A module hears every ancestor (so that re-routing needs no new connection); it keeps
-        // only its coupling source's states.
-        if self.config.coupling_source != Some(s.origin as ModuleIndex) {
+        // only its coupling source's states, and only as its delivery parent sent them: behind a
+        // rigid relay that is the relay's copy, so the relay adds its own delay (the paper's
+        // firmware forwards the parent's state to the children).
+        if self.config.coupling_source != Some(s.origin as ModuleIndex)
+            || self.config.delivery_parent != Some(from)
+        {
             return false;
         }
         if self.parent.is_some_and(|p| p.message.stamp > s.stamp) {

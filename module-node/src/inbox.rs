@@ -228,11 +228,14 @@ impl ModuleInbox {
                 true
             }
         });
-        for (_, q) in &mut self.states {
+        for (from, q) in &mut self.states {
             self.states_due.clear();
             q.release(tick, &mut self.states_due);
-            self.inbox
-                .extend(self.states_due.iter().copied().map(Inbound::State));
+            self.inbox.extend(
+                self.states_due
+                    .iter()
+                    .map(|&state| Inbound::State { from: *from, state }),
+            );
         }
         self.master_due.clear();
         self.master.release(tick, &mut self.master_due);

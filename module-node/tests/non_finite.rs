@@ -14,6 +14,7 @@ fn child() -> Firmware {
         role: Role::Oscillating,
         has_oscillator: true,
         coupling_source: Some(0),
+        delivery_parent: Some(0),
         offset: 0.0,
         energy: 0.3,
         phase: 1.0,
@@ -74,7 +75,7 @@ fn a_non_finite_parent_state_is_refused_and_never_reaches_the_setpoint() {
             x,
             v,
         };
-        let out = fw.step(tick, &[Inbound::State(state)]);
+        let out = fw.step(tick, &[Inbound::State { from: 0, state }]);
         let s = out.setpoint;
         assert!(
             s.target.is_finite() && s.rate.is_finite(),

@@ -8,6 +8,10 @@
 //! age grows from d = (1 + L) T to d + T, T = 10 ms, so the lag is omega (d + T / 2) to first order
 //! in omega T. `extrapolate-local` rotates it by its age since arrival (0 to T): the lag is
 //! omega d. `extrapolate-synced` rotates it by its true age: no lag.
+//!
+//! Behind a rigid relay the child takes the relay's copy, which the relay sends in the tick it
+//! arrives: the state is two hops old on arrival, 2 d, so the lags are omega (2 d + T / 2), omega 2 d
+//! and 0.
 
 use module_node::{CpgNetwork, Oscillator};
 use protocol::Robot;
@@ -16,7 +20,7 @@ use protocol::link::{LinkPlan, LinkSpec};
 use protocol::units::{COUPLING_WEIGHT, TAU, TICK, TICKS_PER_PERIOD};
 use std::f64::consts::PI;
 
-/// root -> a -> relay (rigid) -> b: b couples to a across the relay.
+/// root -> a -> relay (rigid) -> b: b couples to a across the relay, two hops.
 const CHAIN: &str = r#"
 name = "chain"
 [[module]]
@@ -93,19 +97,29 @@ const TOLERANCE: f64 = 1e-3;
 fn hold_with_100_ms_latency_shifts_the_locked_phase_by_omega_times_the_delay() {
     let [a, b] = locked_errors(100.0, &FirmwareTiming::with_policy(ParentState::Hold));
     let predicted = (delay(100.0) + TICK / 2.0) / TAU;
-    println!("hold, 100 ms: a {a:.5} rad, b {b:.5} rad, predicted {predicted:.5} rad");
+    let behind_relay = (2.0 * delay(100.0) + TICK / 2.0) / TAU;
+    println!(
+        "hold, 100 ms: a {a:.5} rad, predicted {predicted:.5} rad; \
+         b {b:.5} rad, predicted {behind_relay:.5} rad"
+    );
     assert!((a - predicted).abs() < TOLERANCE, "a: {a} vs {predicted}");
-    // b hears a directly (a module listens to every ancestor) before the relay's copy arrives:
-    // the relay adds nothing.
-    assert!((b - predicted).abs() < TOLERANCE, "b: {b} vs {predicted}");
+    // b takes a's state as the relay forwards it: the relay's hop adds its own delay.
+    assert!(
+        (b - behind_relay).abs() < TOLERANCE,
+        "b: {b} vs {behind_relay}"
+    );
 }
 
 #[test]
-fn hold_on_the_plain_bus_lags_by_one_and_a_half_ticks() {
+fn hold_on_the_plain_bus_lags_by_one_and_a_half_ticks_and_a_relay_adds_one_more() {
     let [a, b] = locked_errors(0.0, &FirmwareTiming::with_policy(ParentState::Hold));
     let predicted = 1.5 * TICK / TAU;
+    let behind_relay = 2.5 * TICK / TAU;
     assert!((a - predicted).abs() < TOLERANCE, "a: {a} vs {predicted}");
-    assert!((b - predicted).abs() < TOLERANCE, "b: {b} vs {predicted}");
+    assert!(
+        (b - behind_relay).abs() < TOLERANCE,
+        "b: {b} vs {behind_relay}"
+    );
 }
 
 #[test]
@@ -113,9 +127,16 @@ fn extrapolate_local_with_100_ms_latency_lags_by_omega_times_the_transit_delay_o
     let timing = FirmwareTiming::with_policy(ParentState::ExtrapolateLocal);
     let [a, b] = locked_errors(100.0, &timing);
     let predicted = delay(100.0) / TAU;
-    println!("extrapolate-local, 100 ms: a {a:.5} rad, b {b:.5} rad, predicted {predicted:.5}");
+    let behind_relay = 2.0 * delay(100.0) / TAU;
+    println!(
+        "extrapolate-local, 100 ms: a {a:.5} rad, predicted {predicted:.5}; \
+         b {b:.5} rad, predicted {behind_relay:.5}"
+    );
     assert!((a - predicted).abs() < TOLERANCE, "a: {a} vs {predicted}");
-    assert!((b - predicted).abs() < TOLERANCE, "b: {b} vs {predicted}");
+    assert!(
+        (b - behind_relay).abs() < TOLERANCE,
+        "b: {b} vs {behind_relay}"
+    );
 }
 
 #[test]

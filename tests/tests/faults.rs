@@ -60,6 +60,64 @@ fn a_module_killed_mid_run_is_detected_in_its_tick_and_the_run_matches_the_in_pr
     assert!(leftovers(&run_domain(&many)).is_empty());
 }
 
+/// The ages (ticks) of the parent state `column` used, tick by tick, from telemetry.csv.
+fn parent_ages(telemetry: &str, column: &str) -> Vec<u32> {
+    let mut lines = telemetry.lines();
+    let header = lines.next().expect("a header");
+    let at = header
+        .split(',')
+        .position(|c| c == column)
+        .unwrap_or_else(|| panic!("no {column} in {header}"));
+    lines
+        .map(|l| {
+            let cell = l.split(',').nth(at).expect("a cell");
+            cell.parse().unwrap_or(u32::MAX)
+        })
+        .collect()
+}
+
+/// The quadruped's hips couple to the chest through the rigid waist, which forwards the chest's
+/// state: two hops, so the state hips use is 2 ticks old. With the waist dead, hips hear nothing
+/// new until the topology re-routes them to the chest's own copy (1 tick old); when the waist
+/// rejoins they take its copy again.
+#[test]
+fn a_killed_relay_re_routes_its_children_to_the_source_and_the_run_matches_the_sim() {
+    let mut sandbox = Sandbox::new();
+    let scenario = sandbox.scenario(
+        "relay",
+        "quadruped",
+        "duration = 6.0\nseed = 3\n[faults]\npolicy = \"hold\"\n\
+         [[faults.kill]]\ntime = 2.0\nmodule = \"waist\"\nrestart = 4.0\n",
+    );
+    let s = scenario.to_str().expect("utf-8");
+    let (one, many) = (sandbox.path("sim"), sandbox.path("run"));
+    let a = sandbox.yamor(&["sim", s, "--out", one.to_str().expect("utf-8")], LONG);
+    assert!(a.status.success(), "{}", text(&a));
+    let b = sandbox.yamor(&["run", s, "--out", many.to_str().expect("utf-8")], LONG);
+    assert!(b.status.success(), "{}", text(&b));
+    let telemetry = read(&many, "telemetry.csv");
+    assert!(telemetry == read(&one, "telemetry.csv"), "the runs differ");
+    let hips = parent_ages(&telemetry, "hips.parent_age");
+    let front_hip = parent_ages(&telemetry, "front_hip.parent_age");
+    assert_eq!(hips.len(), 600);
+    // The waist dies at tick 200 and is back at 400; each topology arrives a tick after it.
+    let expected = |k: usize| match k {
+        201 => 3,       // nothing new while the topology is on its way
+        202..=401 => 1, // re-routed to the chest's own copy
+        _ => 2,         // behind the relay
+    };
+    for (k, &age) in hips.iter().enumerate().skip(10) {
+        assert_eq!(age, expected(k), "hips at tick {k}");
+    }
+    for (k, &age) in front_hip.iter().enumerate().skip(10) {
+        assert_eq!(
+            age, 1,
+            "front_hip, a direct child of the chest, at tick {k}"
+        );
+    }
+    assert!(leftovers(&run_domain(&many)).is_empty());
+}
+
 #[test]
 fn killing_every_module_but_the_root_ends_the_run_cleanly_with_a_record_that_says_so() {
     let mut sandbox = Sandbox::new();
