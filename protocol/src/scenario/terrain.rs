@@ -155,20 +155,31 @@ pub const MAX_SAMPLES_PER_SIDE: f64 = 2048.0;
 /// Most steps along the extent.
 pub const MAX_STEPS: f64 = 2000.0;
 
+/// The rough relief's amplitude when the table gives none, m.
+const ROUGH_AMPLITUDE: f64 = 0.01;
+/// The rough relief's wavelength when the table gives none, m.
+const ROUGH_WAVELENGTH: f64 = 0.3;
+/// The step height when the table gives none, m.
+const STEP_HEIGHT: f64 = 0.01;
+/// The step spacing when the table gives none, m.
+const STEP_SPACING: f64 = 0.2;
+/// The relief's extent when the table gives none, m.
+const RELIEF_EXTENT: f64 = 10.0;
+
 /// The rough relief when the table gives no value: amplitude 1 cm, wavelength 0.3 m, seed 0,
 /// extent 10 m.
 pub const ROUGH_DEFAULT: Relief = Relief::Rough {
-    amplitude: 0.01,
-    wavelength: 0.3,
+    amplitude: ROUGH_AMPLITUDE,
+    wavelength: ROUGH_WAVELENGTH,
     seed: 0,
-    extent: 10.0,
+    extent: RELIEF_EXTENT,
 };
 
 /// The staircase when the table gives no value: 1 cm steps every 0.2 m over 10 m.
 pub const STEPS_DEFAULT: Relief = Relief::Steps {
-    height: 0.01,
-    spacing: 0.2,
-    extent: 10.0,
+    height: STEP_HEIGHT,
+    spacing: STEP_SPACING,
+    extent: RELIEF_EXTENT,
 };
 
 /// The relief, every value resolved.
@@ -481,38 +492,17 @@ impl TerrainSection {
     pub fn terrain(&self) -> Terrain {
         let relief = match self.kind.unwrap_or_default() {
             TerrainKind::Flat => Relief::Flat,
-            TerrainKind::Rough => {
-                let Relief::Rough {
-                    amplitude,
-                    wavelength,
-                    seed,
-                    extent,
-                } = ROUGH_DEFAULT
-                else {
-                    unreachable!("ROUGH_DEFAULT is rough")
-                };
-                Relief::Rough {
-                    amplitude: self.amplitude.unwrap_or(amplitude),
-                    wavelength: self.wavelength.unwrap_or(wavelength),
-                    seed: self.seed.unwrap_or(seed),
-                    extent: self.extent.unwrap_or(extent),
-                }
-            }
-            TerrainKind::Steps => {
-                let Relief::Steps {
-                    height,
-                    spacing,
-                    extent,
-                } = STEPS_DEFAULT
-                else {
-                    unreachable!("STEPS_DEFAULT is steps")
-                };
-                Relief::Steps {
-                    height: self.height.unwrap_or(height),
-                    spacing: self.spacing.unwrap_or(spacing),
-                    extent: self.extent.unwrap_or(extent),
-                }
-            }
+            TerrainKind::Rough => Relief::Rough {
+                amplitude: self.amplitude.unwrap_or(ROUGH_AMPLITUDE),
+                wavelength: self.wavelength.unwrap_or(ROUGH_WAVELENGTH),
+                seed: self.seed.unwrap_or(0),
+                extent: self.extent.unwrap_or(RELIEF_EXTENT),
+            },
+            TerrainKind::Steps => Relief::Steps {
+                height: self.height.unwrap_or(STEP_HEIGHT),
+                spacing: self.spacing.unwrap_or(STEP_SPACING),
+                extent: self.extent.unwrap_or(RELIEF_EXTENT),
+            },
         };
         Terrain {
             relief,
