@@ -153,6 +153,25 @@ impl Sandbox {
         child.wait_with_output().expect("output")
     }
 
+    /// Runs `yamor sim` and then `yamor run` of `scenario` into `NAME-sim` and `NAME-run`, each
+    /// within 5 minutes, and asserts that both succeed; returns the two run directories.
+    pub fn sim_and_run(&mut self, scenario: &Path, name: &str) -> (PathBuf, PathBuf) {
+        let s = scenario.to_str().expect("utf-8");
+        let (sim, run) = (
+            self.path(&format!("{name}-sim")),
+            self.path(&format!("{name}-run")),
+        );
+        let timeout = Duration::from_secs(300);
+        for (command, dir) in [("sim", &sim), ("run", &run)] {
+            let done = self.yamor(
+                &[command, s, "--out", dir.to_str().expect("utf-8")],
+                timeout,
+            );
+            assert!(done.status.success(), "{name}: {}", text(&done));
+        }
+        (sim, run)
+    }
+
     /// Starts `yamor run` of a 10-minute snake run (8 processes) into `name` and waits until it
     /// is live and has run `ticks` ticks; returns its index and run directory.
     pub fn start_long_snake_run(&mut self, name: &str, ticks: usize) -> (usize, PathBuf) {

@@ -56,23 +56,6 @@ fn scheduled_rows(scenario: &Path, ticks: u64) -> BTreeSet<(u64, String, String)
 }
 
 /// Runs `scenario` in one process and as processes; returns both run directories.
-fn both(
-    sandbox: &mut Sandbox,
-    scenario: &Path,
-    name: &str,
-) -> (std::path::PathBuf, std::path::PathBuf) {
-    let s = scenario.to_str().expect("utf-8");
-    let (one, many) = (
-        sandbox.path(&format!("{name}-sim")),
-        sandbox.path(&format!("{name}-run")),
-    );
-    let a = sandbox.yamor(&["sim", s, "--out", one.to_str().expect("utf-8")], LONG);
-    assert!(a.status.success(), "{}", text(&a));
-    let b = sandbox.yamor(&["run", s, "--out", many.to_str().expect("utf-8")], LONG);
-    assert!(b.status.success(), "{}", text(&b));
-    (one, many)
-}
-
 #[test]
 fn a_death_is_detected_in_its_tick_even_when_another_process_removes_the_dead_node_first() {
     let mut sandbox = Sandbox::new();
@@ -137,7 +120,7 @@ fn every_scheduled_master_death_happens_also_after_a_resume_and_the_sim_dies_ali
         "duration = 12.0\nseed = 2\ndeadline = 0.5\n[optimizer]\nstart = \"random\"\n\
          stop_when_converged = false\n[faults]\nkill_master = [3.0, 6.0, 9.0]\n",
     );
-    let (one, many) = both(&mut sandbox, &scenario, "masters");
+    let (one, many) = sandbox.sim_and_run(&scenario, "masters");
     let rows = fault_rows(&many);
     for (d, t) in [(300, 3), (600, 6), (900, 9)] {
         assert!(
@@ -184,7 +167,7 @@ fn chaos_with_restarts_and_a_master_death_keeps_the_run_equal_to_the_sim() {
                 4 + 3 * seed
             ),
         );
-        let (one, many) = both(&mut sandbox, &scenario, &format!("soak-{seed}"));
+        let (one, many) = sandbox.sim_and_run(&scenario, &format!("soak-{seed}"));
         let expected = scheduled_rows(&scenario, 2000);
         let rows = fault_rows(&many);
         assert_eq!(rows, expected, "seed {seed}: faults.csv of the run");

@@ -19,12 +19,7 @@ fn a_module_killed_mid_run_is_detected_in_its_tick_and_the_run_matches_the_in_pr
         "duration = 12.0\nseed = 3\n[faults]\npolicy = \"hold\"\n\
          [[faults.kill]]\ntime = 4.0\nmodule = \"shoulder\"\nrestart = 8.0\n",
     );
-    let s = scenario.to_str().expect("utf-8");
-    let (one, many) = (sandbox.path("sim"), sandbox.path("run"));
-    let a = sandbox.yamor(&["sim", s, "--out", one.to_str().expect("utf-8")], LONG);
-    assert!(a.status.success(), "{}", text(&a));
-    let b = sandbox.yamor(&["run", s, "--out", many.to_str().expect("utf-8")], LONG);
-    assert!(b.status.success(), "{}", text(&b));
+    let (one, many) = sandbox.sim_and_run(&scenario, "kill");
     // No gap: every tick recorded once, in order; and the same as in one process.
     let telemetry = read(&many, "telemetry.csv");
     assert_eq!(telemetry.lines().count(), 1 + 1200);
@@ -89,12 +84,7 @@ fn a_killed_relay_re_routes_its_children_to_the_source_and_the_run_matches_the_s
         "duration = 6.0\nseed = 3\n[faults]\npolicy = \"hold\"\n\
          [[faults.kill]]\ntime = 2.0\nmodule = \"waist\"\nrestart = 4.0\n",
     );
-    let s = scenario.to_str().expect("utf-8");
-    let (one, many) = (sandbox.path("sim"), sandbox.path("run"));
-    let a = sandbox.yamor(&["sim", s, "--out", one.to_str().expect("utf-8")], LONG);
-    assert!(a.status.success(), "{}", text(&a));
-    let b = sandbox.yamor(&["run", s, "--out", many.to_str().expect("utf-8")], LONG);
-    assert!(b.status.success(), "{}", text(&b));
+    let (one, many) = sandbox.sim_and_run(&scenario, "relay");
     let telemetry = read(&many, "telemetry.csv");
     assert!(telemetry == read(&one, "telemetry.csv"), "the runs differ");
     let hips = parent_ages(&telemetry, "hips.parent_age");

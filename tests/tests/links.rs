@@ -1,10 +1,7 @@
 //! `yamor run` with emulated Bluetooth links against `yamor sim`: the same draws, the same
 //! deliveries, the same resends, bit for bit.
 
-use std::time::Duration;
-use yamor_tests::{Sandbox, text};
-
-const LONG: Duration = Duration::from_secs(240);
+use yamor_tests::Sandbox;
 
 #[test]
 fn yamor_run_and_yamor_sim_with_lossy_late_bursty_links_give_bit_identical_telemetry() {
@@ -19,12 +16,7 @@ fn yamor_run_and_yamor_sim_with_lossy_late_bursty_links_give_bit_identical_telem
          burst = { p = 0.05, r = 0.3 }\n\
          [[link.override]]\nfrom = \"master\"\nto = \"elbow\"\nloss = 0.6\n",
     );
-    let s = scenario.to_str().expect("utf-8");
-    let (sim_dir, run_dir) = (sandbox.path("sim"), sandbox.path("run"));
-    let sim = sandbox.yamor(&["sim", s, "--out", sim_dir.to_str().expect("utf-8")], LONG);
-    assert!(sim.status.success(), "{}", text(&sim));
-    let run = sandbox.yamor(&["run", s, "--out", run_dir.to_str().expect("utf-8")], LONG);
-    assert!(run.status.success(), "{}", text(&run));
+    let (sim_dir, run_dir) = sandbox.sim_and_run(&scenario, "lossy");
     let read = |dir: &std::path::Path, name: &str| {
         std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
     };
@@ -62,15 +54,7 @@ fn yamor_run_and_yamor_sim_agree_bit_for_bit_with_module_clocks_under_every_poli
                  [[clocks.module]]\nid = \"s2\"\nppm = -100.0\n"
             ),
         );
-        let s = scenario.to_str().expect("utf-8");
-        let (sim_dir, run_dir) = (
-            sandbox.path(&format!("sim-{policy}")),
-            sandbox.path(&format!("run-{policy}")),
-        );
-        let sim = sandbox.yamor(&["sim", s, "--out", sim_dir.to_str().expect("utf-8")], LONG);
-        assert!(sim.status.success(), "{}", text(&sim));
-        let run = sandbox.yamor(&["run", s, "--out", run_dir.to_str().expect("utf-8")], LONG);
-        assert!(run.status.success(), "{}", text(&run));
+        let (sim_dir, run_dir) = sandbox.sim_and_run(&scenario, policy);
         let read = |dir: &std::path::Path, name: &str| {
             std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
         };

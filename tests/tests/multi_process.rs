@@ -29,15 +29,7 @@ fn run_and_sim_in_lockstep_give_bit_identical_telemetry_and_poses_for_the_quadru
                 .replace("hips", if robot == "eleven" { "elbow" } else { "hips" })
                 .as_str(),
         );
-        let (sim_dir, run_dir) = (
-            sandbox.path(&format!("{robot}-sim")),
-            sandbox.path(&format!("{robot}-run")),
-        );
-        let s = scenario.to_str().expect("utf-8");
-        let sim = sandbox.yamor(&["sim", s, "--out", sim_dir.to_str().expect("utf-8")], LONG);
-        assert!(sim.status.success(), "{}", text(&sim));
-        let run = sandbox.yamor(&["run", s, "--out", run_dir.to_str().expect("utf-8")], LONG);
-        assert!(run.status.success(), "{}", text(&run));
+        let (sim_dir, run_dir) = sandbox.sim_and_run(&scenario, robot);
         let (a, b) = (telemetry(&sim_dir), telemetry(&run_dir));
         assert_eq!(a.lines().count(), 401, "header and 400 ticks");
         assert!(a == b, "{robot}: yamor run and yamor sim differ");

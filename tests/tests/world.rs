@@ -22,12 +22,7 @@ fn a_world_section_and_its_changes_give_bit_identical_runs_and_are_recorded_at_t
          [[world.change]]\ntime = 1.0\nfriction = 0.3\n\
          [[world.change]]\ntime = 2.005\ngravity = 5.0\nfriction = 1.2\n",
     );
-    let s = scenario.to_str().expect("utf-8");
-    let (sim_dir, run_dir) = (sandbox.path("sim"), sandbox.path("run"));
-    let sim = sandbox.yamor(&["sim", s, "--out", sim_dir.to_str().expect("utf-8")], LONG);
-    assert!(sim.status.success(), "{}", text(&sim));
-    let run = sandbox.yamor(&["run", s, "--out", run_dir.to_str().expect("utf-8")], LONG);
-    assert!(run.status.success(), "{}", text(&run));
+    let (sim_dir, run_dir) = sandbox.sim_and_run(&scenario, "world");
     for name in ["telemetry.csv", "poses.csv", "world.csv", "world.toml"] {
         assert!(
             read(&sim_dir, name) == read(&run_dir, name),
@@ -134,15 +129,7 @@ fn every_terrain_gives_bit_identical_runs_and_its_slope_change_is_recorded_at_it
                  [[world.change]]\ntime = 0.5\nterrain = {{ slope = 8.0 }}\n"
             ),
         );
-        let s = scenario.to_str().expect("utf-8");
-        let (sim_dir, run_dir) = (
-            sandbox.path(&format!("{name}-sim")),
-            sandbox.path(&format!("{name}-run")),
-        );
-        let sim = sandbox.yamor(&["sim", s, "--out", sim_dir.to_str().expect("utf-8")], LONG);
-        assert!(sim.status.success(), "{name}: {}", text(&sim));
-        let run = sandbox.yamor(&["run", s, "--out", run_dir.to_str().expect("utf-8")], LONG);
-        assert!(run.status.success(), "{name}: {}", text(&run));
+        let (sim_dir, run_dir) = sandbox.sim_and_run(&scenario, name);
         for file in ["telemetry.csv", "poses.csv", "world.csv", "world.toml"] {
             assert!(
                 read(&sim_dir, file) == read(&run_dir, file),
