@@ -65,13 +65,12 @@ pub fn run_with_master(
     progress: &ProgressBar,
     master: MasterLogic,
 ) -> Result<(Summary, MasterLogic), SimError> {
-    let config = SimConfig::from_scenario(scenario);
     let dir = RunDir::create(out)?;
     let info = RunInfo {
         command: "sim".into(),
         scenario_file: scenario_file.map(Path::to_path_buf),
         robot_file: scenario.robot_path.clone(),
-        seed: config.seed,
+        seed: scenario.file.seed,
         duration: scenario.file.duration,
         run_id: None,
         bus_prefix: None,

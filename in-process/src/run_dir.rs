@@ -3,7 +3,7 @@
 //! ```text
 //! DIR/run.toml        what was run (command, robot file, seed, duration) and how it ended
 //!                     (status = running | completed | failed, with its reason | interrupted)
-//! DIR/robot.toml      the resolved robot (the phenotype, mirrors expanded), loadable by yamor sim
+//! DIR/robot.toml      the robot file as loaded (mirror sections kept), loadable by yamor sim
 //! DIR/scenario.toml   the resolved scenario (robot = robot.toml), what the processes load
 //! DIR/world.toml      every physical parameter in force (the scenario's [world], defaults filled)
 //! DIR/clocks.toml     every module's clock (rate error, ppm; start offset, s), as drawn
