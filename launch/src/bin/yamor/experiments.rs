@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result, bail};
 use launch::console::{PlainEvery, Progress};
-use launch::executor::Executor;
+use launch::executor::{Executor, ExecutorError, ExecutorKind, SlurmOptions};
 use std::path::PathBuf;
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -26,6 +26,25 @@ fn jobs_or_cores(jobs: Option<usize>) -> Result<usize> {
     Ok(jobs)
 }
 
+/// Where an experiment writes (`--resume DIR`, else `--out DIR`, else `runs/<name>-<unix
+/// time>`) and whether it resumes.
+fn out_dir(resume: Option<PathBuf>, out: Option<PathBuf>, name: &str) -> (PathBuf, bool) {
+    let resuming = resume.is_some();
+    let dir = resume.or(out).unwrap_or_else(|| timestamped(name));
+    (dir, resuming)
+}
+
+/// The executor the command line asks for over the experiment file's (`jobs` threads when
+/// local).
+fn executor(
+    file_kind: Option<ExecutorKind>,
+    file_slurm: Option<&SlurmOptions>,
+    args: &launch::cli::ExecutorArgs,
+    jobs: usize,
+) -> Result<Executor, ExecutorError> {
+    Executor::choose(file_kind, file_slurm, args.executor, &args.slurm(), jobs)
+}
+
 fn runs_bar(what: &str) -> Progress {
     Progress::new(
         what,
@@ -36,23 +55,13 @@ fn runs_bar(what: &str) -> Progress {
 
 pub(crate) fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
     let context = || format!("yamor experiment link-sweep {}", args.file.display());
-    let resume = args.resume.is_some();
-    let out = args
-        .resume
-        .or(args.out)
-        .unwrap_or_else(|| timestamped("link-sweep"));
+    let (out, resume) = out_dir(args.resume, args.out, "link-sweep");
     let jobs = jobs_or_cores(args.jobs)?;
     let file = launch::experiment::Sweep::load(&args.file)
         .with_context(context)?
         .file;
-    let executor = Executor::choose(
-        file.executor,
-        file.slurm.as_ref(),
-        args.executor.executor,
-        &args.executor.slurm(),
-        jobs,
-    )
-    .with_context(context)?;
+    let executor =
+        executor(file.executor, file.slurm.as_ref(), &args.executor, jobs).with_context(context)?;
     let progress = runs_bar("link sweep");
     let results =
         launch::experiment::link_sweep(&args.file, &out, &executor, resume, progress.bar())
@@ -74,20 +83,10 @@ pub(crate) fn table2(args: launch::cli::Table2Args) -> Result<()> {
         .and_then(|t| t.with(args.seeds, args.minutes))
         .with_context(context)?;
     table.file.keep_telemetry |= args.keep_telemetry;
-    let resume = args.resume.is_some();
-    let out = args
-        .resume
-        .or(args.out)
-        .unwrap_or_else(|| timestamped("table2"));
+    let (out, resume) = out_dir(args.resume, args.out, "table2");
     let jobs = jobs_or_cores(args.jobs)?;
-    let executor = Executor::choose(
-        table.file.executor,
-        table.file.slurm.as_ref(),
-        args.executor.executor,
-        &args.executor.slurm(),
-        jobs,
-    )
-    .with_context(context)?;
+    let (file_kind, file_slurm) = (table.file.executor, table.file.slurm.as_ref());
+    let executor = executor(file_kind, file_slurm, &args.executor, jobs).with_context(context)?;
     let started = std::time::Instant::now();
     let progress = runs_bar("table2");
     let runs = run_table2(&table, &out, &executor, resume, progress.bar()).with_context(context)?;
@@ -118,13 +117,10 @@ pub(crate) fn sensitivity(args: launch::cli::SensitivityArgs) -> Result<()> {
     let grid = Sensitivity::load(&args.file)
         .and_then(|g| g.with(args.seeds, args.minutes))
         .with_context(context)?;
-    let resume = args.resume.is_some();
-    let out = (args.resume.or(args.out)).unwrap_or_else(|| timestamped("sensitivity"));
-    let (kind, slurm) = (args.executor.executor, args.executor.slurm());
+    let (out, resume) = out_dir(args.resume, args.out, "sensitivity");
     let jobs = jobs_or_cores(args.jobs)?;
     let (file_kind, file_slurm) = (grid.file.executor, grid.file.slurm.as_ref());
-    let executor =
-        Executor::choose(file_kind, file_slurm, kind, &slurm, jobs).with_context(context)?;
+    let executor = executor(file_kind, file_slurm, &args.executor, jobs).with_context(context)?;
     let started = std::time::Instant::now();
     let progress = runs_bar("sensitivity");
     let how = (resume, args.report_only);
