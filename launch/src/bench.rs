@@ -6,7 +6,13 @@
 //! - physics alone replaying the setpoints a full run produced (the same motion and contacts as
 //!   the full run, without the firmware);
 //! - the full in-process sim: firmware, master, in-memory bus, physics and the telemetry CSV.
+//!
+//! `--processes` adds `yamor run` against `yamor sim`, and `--chain` the same for chains of N
+//! modules, with the run's memory ([`bench_chains`]).
 
+mod chain;
+
+pub use chain::{ChainBenchError, ChainReport, ChainRow, bench_chains, chain_robot_toml};
 use in_process::{SimConfig, Simulation};
 use physics_server::telemetry::TelemetryWriter;
 use physics_server::{BuildError, RobotWorld};

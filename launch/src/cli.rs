@@ -456,6 +456,11 @@ pub struct BenchArgs {
         requires = "accuracy"
     )]
     pub physics: Vec<String>,
+    /// Measure `yamor run` against `yamor sim` on chains of these lengths instead (e.g.
+    /// 4,8,16,32,64): wall times, the bus's cost per process per tick, and the run's memory (PSS
+    /// of its processes, files in /dev/shm). --seconds sets the simulated time of each run.
+    #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
+    pub chain: Vec<usize>,
 }
 
 #[cfg(test)]

@@ -88,10 +88,18 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
         println!("{report}");
         return Ok(());
     }
-    let robot = Robot::load(&args.robot)?;
     if !(args.seconds.is_finite() && args.seconds > 0.0) {
         bail!("--seconds: {} is not a positive duration", args.seconds);
     }
+    if !args.chain.is_empty() {
+        let scratch =
+            std::env::temp_dir().join(format!("yamor-bench-chain-{}", std::process::id()));
+        let report = bench::bench_chains(&args.chain, args.seconds, &scratch);
+        let _ = std::fs::remove_dir_all(&scratch);
+        println!("{}", report?);
+        return Ok(());
+    }
+    let robot = Robot::load(&args.robot)?;
     println!(
         "yamor bench: robot '{}' ({} modules)",
         robot.name,
