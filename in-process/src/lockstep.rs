@@ -230,7 +230,7 @@ impl Simulation {
                 self.cpg.kill(i);
             }
             if self.faults.restart(i) == Some(tick) {
-                self.cpg.restart(i, self.core.failed());
+                self.cpg.restart(i);
             }
         }
         let failed = self.core.failed();

@@ -13,7 +13,8 @@ use protocol::units::{EnergyOutOfRange, TAU, check_energy};
 use protocol::{ModuleIndex, Robot, Role};
 use std::sync::Arc;
 
-/// Everything a module's firmware is configured with at start.
+/// Everything a module's firmware is configured with at start; the coupling source and the
+/// delivery parent then follow the master's topology.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FirmwareConfig {
     /// This module's index in the robot.
@@ -185,7 +186,8 @@ impl Firmware {
         }
     }
 
-    /// This module's configuration at start.
+    /// This module's configuration: as at start, with the coupling source and delivery parent
+    /// the master's topology set.
     pub fn config(&self) -> &FirmwareConfig {
         &self.config
     }
@@ -298,8 +300,8 @@ impl Firmware {
             self.rejected += 1;
             return false;
         }
-        // A module hears every ancestor (so that re-routing needs no new connection); it keeps
-        // only its coupling source's states, and only as its delivery parent sent them: behind a
+        // A module hears its delivery parent only (its inbox's one state link); it keeps only
+        // its coupling source's states, and only as its delivery parent sent them: behind a
         // rigid relay that is the relay's copy, so the relay adds its own delay (the paper's
         // firmware forwards the parent's state to the children).
         if self.config.coupling_source != Some(s.origin as ModuleIndex)

@@ -144,16 +144,47 @@ impl MasterMessage {
     }
 }
 
-/// Everything on its way to one module: its ancestors' states and the master's messages, each
-/// behind its emulated link, and the master's topology.
+/// The one link a module hears states on: from its delivery parent.
+#[derive(Debug, Clone)]
+struct ParentLink {
+    /// The module at the other end.
+    from: ModuleIndex,
+    /// The first tick whose states this link carries.
+    since: Tick,
+    queue: LinkedQueue<StateMessage>,
+}
+
+impl ParentLink {
+    fn new(from: ModuleIndex, me: ModuleIndex, since: Tick, plan: &LinkPlan) -> ParentLink {
+        let link = plan.link(Endpoint::Module(from), Endpoint::Module(me));
+        ParentLink {
+            from,
+            since,
+            queue: LinkedQueue::new(link),
+        }
+    }
+}
+
+/// Everything on its way to one module: its delivery parent's states and the master's messages,
+/// each behind its emulated link, and the master's topology.
 ///
-/// A module hears every ancestor (nearest first), each over its own link ancestor -> me, so that
-/// re-routing around a dead ancestor needs no new connection; the firmware keeps the states of its
-/// coupling source. The topology is delivered as on the plain bus (the tick after it was sent):
-/// it is not emulated, so it always arrives.
+/// A module hears one module's states: its delivery parent's (at first its docking parent), so
+/// that its bus work and memory do not grow with its depth in the tree. When the master's
+/// topology re-routes it around a dead ancestor (the firmware's
+/// [`FirmwareConfig::delivery_parent`] changes at tick k), the link is replaced at the end of
+/// tick k by a fresh link from the new delivery parent, which carries that parent's states sent
+/// from tick k + 1 on; what was in flight on the old link is lost with it. Both runners switch at
+/// the same tick by this rule: a module process opens its new subscription at the end of tick
+/// k, so it hears every state the new parent sends from tick k + 1 on, whatever the order in which
+/// the processes ran tick k (see `node.rs`). The topology is delivered as on the plain bus (the
+/// tick after it was sent): it is not emulated, so it always arrives.
+///
+/// [`FirmwareConfig::delivery_parent`]: crate::FirmwareConfig::delivery_parent
 #[derive(Debug, Clone)]
 pub struct ModuleInbox {
-    states: Vec<(ModuleIndex, LinkedQueue<StateMessage>)>,
+    me: ModuleIndex,
+    plan: LinkPlan,
+    parent: Option<ParentLink>,
     master: LinkedQueue<MasterMessage>,
     topology: Vec<(Tick, FailedSet)>,
     applied: u64,
@@ -163,17 +194,14 @@ pub struct ModuleInbox {
 }
 
 impl ModuleInbox {
-    /// The inbox of module `me` of `robot`, its links from `plan`: each ancestor -> me and
+    /// The inbox of module `me` of `robot`, its links from `plan`: docking parent -> me and
     /// master -> me.
     pub fn new(robot: &Robot, me: ModuleIndex, plan: &LinkPlan) -> ModuleInbox {
+        let parent = robot.modules.get(me).and_then(|m| m.parent());
         ModuleInbox {
-            states: ancestors(robot, me)
-                .into_iter()
-                .map(|a| {
-                    let link = plan.link(Endpoint::Module(a), Endpoint::Module(me));
-                    (a, LinkedQueue::new(link))
-                })
-                .collect(),
+            me,
+            parent: parent.map(|p| ParentLink::new(p, me, 0, plan)),
+            plan: plan.clone(),
             master: LinkedQueue::new(plan.link(Endpoint::Master, Endpoint::Module(me))),
             topology: Vec::new(),
             applied: 0,
@@ -183,10 +211,21 @@ impl ModuleInbox {
         }
     }
 
-    /// Takes in a state that ancestor `from` sent during tick `sent` (ignored from others).
+    /// The module whose states this inbox takes in now: the delivery parent (`None` for the
+    /// root). The module process keeps its one state subscription on it.
+    pub fn state_source(&self) -> Option<ModuleIndex> {
+        self.parent.as_ref().map(|p| p.from)
+    }
+
+    /// Takes in a state that module `from` sent during tick `sent`: only from the state source,
+    /// and only what its link carries (sent at or after the link opened).
     pub fn state(&mut self, from: ModuleIndex, sent: Tick, state: StateMessage) {
-        if let Some((_, q)) = self.states.iter_mut().find(|(a, _)| *a == from) {
-            q.push(sent, state);
+        if let Some(p) = self
+            .parent
+            .as_mut()
+            .filter(|p| p.from == from && sent >= p.since)
+        {
+            p.queue.push(sent, state);
         }
     }
 
@@ -205,9 +244,9 @@ impl ModuleInbox {
         self.applied
     }
 
-    /// The parent link's counts (none for the root).
+    /// The state link's counts since it opened (none for the root).
     pub fn state_counts(&self) -> Option<LinkCounts> {
-        self.states.first().map(|(_, q)| q.counts())
+        self.parent.as_ref().map(|p| p.queue.counts())
     }
 
     /// The master link's counts.
@@ -228,13 +267,14 @@ impl ModuleInbox {
                 true
             }
         });
-        for (from, q) in &mut self.states {
+        if let Some(p) = self.parent.as_mut() {
             self.states_due.clear();
-            q.release(tick, &mut self.states_due);
+            p.queue.release(tick, &mut self.states_due);
+            let from = p.from;
             self.inbox.extend(
                 self.states_due
                     .iter()
-                    .map(|&state| Inbound::State { from: *from, state }),
+                    .map(|&state| Inbound::State { from, state }),
             );
         }
         self.master_due.clear();
@@ -248,19 +288,12 @@ impl ModuleInbox {
         }
         let mut out = firmware.step(tick, &self.inbox);
         out.setpoint.master_seq = self.applied;
+        let source = firmware.config().delivery_parent;
+        if source != self.state_source() {
+            self.parent = source.map(|p| ParentLink::new(p, self.me, tick + 1, &self.plan));
+        }
         out
     }
-}
-
-/// The ancestors of `module` in the docking tree, nearest first.
-pub fn ancestors(robot: &Robot, module: ModuleIndex) -> Vec<ModuleIndex> {
-    let mut out = Vec::new();
-    let mut at = robot.modules.get(module).and_then(|m| m.parent());
-    while let Some(a) = at {
-        out.push(a);
-        at = robot.modules[a].parent();
-    }
-    out
 }
 
 #[cfg(test)]

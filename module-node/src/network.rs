@@ -6,15 +6,17 @@
 //! one `Firmware` and `ModuleInbox` per process, fed over iceoryx2. Module deaths are emulated the
 //! way a process dies: a dead module's firmware stops and sends nothing; a restarted one starts
 //! afresh at its restart tick, with fresh links, and gets what a new process gets from the bus's
-//! history: the latest state of each ancestor, the master's latest vector and topology.
+//! history: the master's latest vector and topology. Each module's states go to the modules whose
+//! delivery parent it is now ([`ModuleInbox::state_source`]), as each module process subscribes
+//! to its delivery parent only.
 
 use crate::firmware::{Firmware, Outbound};
 use crate::history::BusHistory;
-use crate::inbox::{MasterMessage, ModuleInbox, ancestors};
+use crate::inbox::{MasterMessage, ModuleInbox};
 use protocol::clock::FirmwareTiming;
 use protocol::fault::FailedSet;
 use protocol::link::LinkPlan;
-use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
+use protocol::message::{ParameterMessage, SetpointMessage, Tick};
 use protocol::{ModuleIndex, Robot};
 use std::sync::Arc;
 
@@ -32,13 +34,10 @@ pub struct CpgNetwork {
     outbound: Vec<Outbound>,
     next_tick: Tick,
     last_seq: u64,
-    /// What the bus keeps for a new listener: each module's latest state, the master's latest
-    /// vector and topology, with the ticks they were sent in.
-    latest_state: Vec<Option<(Tick, StateMessage)>>,
+    /// What the bus keeps for a new listener: the master's latest vector and topology, with the
+    /// ticks they were sent in.
     latest_vector: Option<(Tick, u64, Vec<ParameterMessage>)>,
     latest_topology: Option<(Tick, FailedSet)>,
-    /// Who hears each module's states: every descendant.
-    descendants: Vec<Vec<ModuleIndex>>,
 }
 
 /// What a dead module "sends": nothing the server applies.
@@ -71,21 +70,12 @@ impl CpgNetwork {
             .filter_map(|i| Firmware::for_robot(&robot, i, seed, timing))
             .collect();
         let n = firmwares.len();
-        let descendants = (0..n)
-            .map(|i| {
-                (0..n)
-                    .filter(|&c| ancestors(&robot, c).contains(&i))
-                    .collect()
-            })
-            .collect();
         CpgNetwork {
             inboxes: (0..n).map(|i| ModuleInbox::new(&robot, i, links)).collect(),
             outbound: Vec::with_capacity(n),
             dead: vec![false; n],
-            latest_state: vec![None; n],
             latest_vector: None,
             latest_topology: None,
-            descendants,
             firmwares,
             next_tick: 0,
             last_seq: 0,
@@ -166,10 +156,9 @@ impl CpgNetwork {
     }
 
     /// A new process of module `module` starts at tick `next_tick`, from its initial state, with
-    /// fresh links and what the bus keeps: its live ancestors' latest states (those in `failed`,
-    /// the physics server's failed set at this tick, vanished from the bus with their
-    /// processes), the latest vector and topology.
-    pub fn restart(&mut self, module: ModuleIndex, failed: FailedSet) {
+    /// fresh links and what the bus keeps: the latest vector and topology. It hears its delivery
+    /// parent's states sent from this tick on.
+    pub fn restart(&mut self, module: ModuleIndex) {
         let Some(fw) = Firmware::for_robot(&self.robot, module, self.seed, &self.timing) else {
             return;
         };
@@ -179,23 +168,18 @@ impl CpgNetwork {
         if let Some((sent, topology)) = self.latest_topology {
             history.keep_topology(sent, topology);
         }
-        for a in ancestors(&self.robot, module) {
-            if let Some((sent, state)) = self.latest_state[a] {
-                history.keep_state(a, sent, state);
-            }
-        }
         if let Some((sent, seq, vector)) = &self.latest_vector {
             history.keep_vector(
                 *sent,
                 MasterMessage::for_module(module, *seq, vector.iter().copied()),
             );
         }
-        self.inboxes[module] = history.fresh_inbox(&self.robot, module, &self.links, failed);
+        self.inboxes[module] = history.fresh_inbox(&self.robot, module, &self.links);
     }
 
     /// Runs tick `next_tick` on every live module with what is due, and returns every module's
-    /// output, by module index (nothing for dead modules). States go to every live descendant's
-    /// inbox.
+    /// output, by module index (nothing for dead modules). Each state goes to the inbox of every
+    /// live module whose state source its sender is.
     pub fn step(&mut self) -> &[Outbound] {
         let tick = self.next_tick;
         self.outbound.clear();
@@ -206,13 +190,12 @@ impl CpgNetwork {
                 inbox.step(fw, tick)
             });
         }
-        for (i, out) in self.outbound.iter().enumerate() {
-            let Some(state) = out.state else { continue };
-            self.latest_state[i] = Some((tick, state));
-            for &c in &self.descendants[i] {
-                if !self.dead[c] {
-                    self.inboxes[c].state(i, tick, state);
-                }
+        for (c, inbox) in self.inboxes.iter_mut().enumerate() {
+            let Some(p) = inbox.state_source() else {
+                continue;
+            };
+            if let Some(state) = self.outbound[p].state.filter(|_| !self.dead[c]) {
+                inbox.state(p, tick, state);
             }
         }
         self.next_tick += 1;

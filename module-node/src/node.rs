@@ -6,14 +6,17 @@
 //! its children and its setpoint to the physics server. Messages go through the same
 //! [`crate::ModuleInbox`] as in the in-process runner (emulated links, released no earlier than the tick
 //! after the one they were sent in), so the multi-process run delivers exactly what the
-//! in-process runner delivers. A module listens to all its ancestors (to re-route around a dead
-//! one without a new connection) and to the master's topology.
+//! in-process runner delivers. A module holds one state subscription, on its delivery parent
+//! ([`ModuleSession::state_source`]), so that its bus work and memory do not depend on its depth;
+//! when the master's topology re-routes it, it switches the subscription at the end of that tick,
+//! the tick both runners switch their link at (see [`crate::ModuleInbox`]). It also listens to
+//! the master's topology and vectors.
 
-use crate::inbox::{MasterMessage, ancestors};
+use crate::inbox::MasterMessage;
 use crate::session::{Begin, Heard, ModuleSession};
 use protocol::bus::{
-    AnswerKind, Bus, BusDomain, BusError, Header, Participant, Rejected, StateEnvelope, TickError,
-    TopologyMessage, decode_parameters,
+    AnswerKind, Bus, BusDomain, BusError, Header, Participant, Rejected, StateEnvelope,
+    StateSubscriber, TickError, TopologyMessage, decode_parameters,
 };
 use protocol::fault::FailedSet;
 use protocol::names::{ProcessName, Sender};
@@ -75,10 +78,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let run_id = options.run_id;
     let mut barrier = Participant::new(&bus, Sender::Module(me), run_id, options.silence_timeout)?;
     let state_publisher = bus.state_publisher(me)?;
-    let state_subscribers = ancestors(&scenario.robot, me)
-        .into_iter()
-        .map(|a| Ok((a, bus.state_subscriber(a)?)))
-        .collect::<Result<Vec<_>, BusError>>()?;
+    let mut state_subscriber = subscribe(&bus, session.state_source())?;
     let parameters = bus.parameter_subscriber()?;
     let topology = bus.topology_subscriber()?;
 
@@ -96,11 +96,11 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         }
         // Everything that arrived, in order: the session holds back what a restarted process
         // must not see before its start and hands the rest to the inbox.
-        for (ancestor, sub) in &state_subscribers {
+        if let Some((parent, sub)) = &state_subscriber {
             while let Ok(Some(sample)) = sub.receive() {
                 let env: StateEnvelope = *sample.payload();
-                match env.header.check_from(run_id, Sender::Module(*ancestor)) {
-                    Ok(()) => session.hear(Heard::State(*ancestor, env.header.tick, env.state)),
+                match env.header.check_from(run_id, Sender::Module(*parent)) {
+                    Ok(()) => session.hear(Heard::State(*parent, env.header.tick, env.state)),
                     Err(why) => reject(why),
                 }
             }
@@ -129,9 +129,16 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                 None => reject(Rejected::Malformed("parameter vector")),
             }
         }
-        let Some(out) = session.step(k, FailedSet(tick.failed)) else {
+        let Some(out) = session.step(k) else {
             continue; // a restarted module waits for its tick, silent
         };
+        // Re-routed during this tick: listen to the new delivery parent from now on, before
+        // answering, so that it hears everything that parent sends from the next tick on.
+        if session.state_source() != state_subscriber.as_ref().map(|(p, _)| *p) {
+            drop(state_subscriber.take()); // the old subscription goes first
+            state_subscriber = subscribe(&bus, session.state_source())?;
+            tracing::info!(tick = k, parent = ?session.state_source(), "state subscription moved");
+        }
         if let Some(state) = out.state {
             let env = StateEnvelope {
                 header: Header::new(Sender::Module(me), run_id, k),
@@ -146,4 +153,14 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     }
     report.rejected += session.firmware().rejected() + barrier.rejected();
     Ok(report)
+}
+
+/// A subscription to `parent`'s states, if there is a parent.
+fn subscribe(
+    bus: &Bus,
+    parent: Option<usize>,
+) -> Result<Option<(usize, StateSubscriber)>, BusError> {
+    parent
+        .map(|p| Ok((p, bus.state_subscriber(p)?)))
+        .transpose()
 }

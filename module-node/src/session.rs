@@ -32,10 +32,11 @@ impl Heard {
         }
     }
 
-    /// Keeps this message in `history` (held back for a restarted process's start).
+    /// Keeps this message in `history` (held back for a restarted process's start); states are
+    /// not kept (a restarted module hears its parent from its start on).
     fn keep_in(self, history: &mut BusHistory) {
         match self {
-            Heard::State(from, sent, state) => history.keep_state(from, sent, state),
+            Heard::State(..) => {}
             Heard::Topology(sent, failed) => history.keep_topology(sent, failed),
             Heard::Vector(sent, message) => history.keep_vector(sent, message),
         }
@@ -125,10 +126,9 @@ impl ModuleSession {
         self.heard.push(message);
     }
 
-    /// Handles tick `k`, the physics server's failed set being `failed`: what was sent before a
-    /// restarted process's start is kept for it (the newest of each source); the rest reaches
-    /// the inbox. `None` while a restarted process waits for its start tick, silent.
-    pub fn step(&mut self, k: Tick, failed: FailedSet) -> Option<Outbound> {
+    /// Handles tick `k`: what was sent before a restarted process's start is kept for it (the
+    /// newest topology and vector); the rest reaches the inbox. `None` while a restarted process waits for its start tick, silent.
+    pub fn step(&mut self, k: Tick) -> Option<Outbound> {
         let start = self.start(k);
         let held = |h: &Heard| start > 0 && h.sent() < start;
         if let Some(history) = self.history.as_mut() {
@@ -143,7 +143,7 @@ impl ModuleSession {
         if k == start && start > 0 {
             // A fresh inbox gets the held-back history first, as in the in-process runner.
             let history = self.history.take().unwrap_or_default();
-            self.inbox = history.fresh_inbox(&self.robot, self.me, &self.links, failed);
+            self.inbox = history.fresh_inbox(&self.robot, self.me, &self.links);
             self.firmware = self.firmware.clone().starting_at(k);
             tracing::warn!(tick = k, "restarted: joining the run");
         }
@@ -151,6 +151,12 @@ impl ModuleSession {
             h.deliver_to(&mut self.inbox);
         }
         Some(self.inbox.step(&mut self.firmware, k))
+    }
+
+    /// The module whose states this module hears now (its delivery parent): the process keeps
+    /// its one state subscription on it, switching at the end of the tick this changes.
+    pub fn state_source(&self) -> Option<ModuleIndex> {
+        self.inbox.state_source()
     }
 
     /// The firmware.

@@ -90,11 +90,14 @@ fn a_killed_relay_re_routes_its_children_to_the_source_and_the_run_matches_the_s
     let hips = parent_ages(&telemetry, "hips.parent_age");
     let front_hip = parent_ages(&telemetry, "front_hip.parent_age");
     assert_eq!(hips.len(), 600);
-    // The waist dies at tick 200 and is back at 400; each topology arrives a tick after it.
+    // The waist dies at tick 200 and is back at 400; each topology arrives two ticks after it
+    // (at 202 and 402), and at the end of that tick the hips' one link moves: its new parent's
+    // first state is the one sent the tick after, arriving a tick later (docs/model.md).
     let expected = |k: usize| match k {
-        201 => 3,       // nothing new while the topology is on its way
-        202..=401 => 1, // re-routed to the chest's own copy
-        _ => 2,         // behind the relay
+        201..=203 => k as u32 - 198, // nothing new: the topology, then the new link's first state
+        204..=401 => 1,              // re-routed to the chest's own copy
+        402 | 403 => k as u32 - 400, // the chest's copies refused, the relay's not yet there
+        _ => 2,                      // behind the relay
     };
     for (k, &age) in hips.iter().enumerate().skip(10) {
         assert_eq!(age, expected(k), "hips at tick {k}");

@@ -27,13 +27,13 @@ fn a_first_process_dies_at_its_scheduled_death_before_it_answers() {
     let mut session = ModuleSession::new(&s, me).expect("module");
     for k in 0..5 {
         assert_eq!(session.begin(k), Begin::Hear, "tick {k}");
-        assert!(session.step(k, FailedSet::default()).is_some());
+        assert!(session.step(k).is_some());
     }
     assert_eq!(session.begin(5), Begin::Die);
 }
 
 #[test]
-fn a_restarted_process_is_silent_until_its_start_and_begins_from_what_the_bus_kept() {
+fn a_restarted_process_is_silent_until_its_start_and_hears_no_state_sent_before_it() {
     let s = scenario("[[faults.kill]]\ntime = 0.05\nmodule = \"s2\"\nrestart = 0.08\n");
     let me = s.robot.index_of("s2").expect("s2");
     let parent = s.robot.modules[me].parent().expect("not the root");
@@ -46,22 +46,20 @@ fn a_restarted_process_is_silent_until_its_start_and_begins_from_what_the_bus_ke
             k - 1,
             state(parent as u32, k - 1, 0.1 * k as f64),
         ));
-        assert_eq!(session.step(k, FailedSet::default()), None, "silent at {k}");
+        assert_eq!(session.step(k), None, "silent at {k}");
     }
     session.begin(8);
     session.hear(Heard::State(parent, 7, state(parent as u32, 7, 0.7)));
-    let out = session
-        .step(8, FailedSet::default())
-        .expect("answers at its start");
-    // The same as a fresh module given the newest state kept, started at 8.
-    let mut history = BusHistory::default();
-    history.keep_state(parent, 7, state(parent as u32, 7, 0.7));
-    let mut inbox = history.fresh_inbox(&s.robot, me, &s.links, FailedSet::default());
+    let out = session.step(8).expect("answers at its start");
+    // The same as a fresh module that kept nothing, started at 8: the states sent before its
+    // start are not history.
+    let mut inbox = BusHistory::default().fresh_inbox(&s.robot, me, &s.links);
     let robot = Arc::new(s.robot.clone());
     let mut firmware = Firmware::for_robot(&robot, me, s.file.seed, &s.timing())
         .expect("module")
         .starting_at(8);
     assert_eq!(out, inbox.step(&mut firmware, 8));
+    assert_eq!(session.state_source(), Some(parent));
 }
 
 #[test]
@@ -74,18 +72,18 @@ fn a_message_sent_at_or_after_the_start_waits_for_the_start_and_is_no_history() 
     // The lagging process hears the state of tick 8 while it still handles tick 7.
     lagging.begin(7);
     lagging.hear(Heard::State(parent, 8, state(parent as u32, 8, 0.8)));
-    assert_eq!(lagging.step(7, FailedSet::default()), None);
+    assert_eq!(lagging.step(7), None);
     on_time.begin(7);
-    assert_eq!(on_time.step(7, FailedSet::default()), None);
+    assert_eq!(on_time.step(7), None);
     for session in [&mut lagging, &mut on_time] {
         session.begin(8);
-        assert!(session.step(8, FailedSet::default()).is_some());
+        assert!(session.step(8).is_some());
         session.begin(9);
     }
     on_time.hear(Heard::State(parent, 8, state(parent as u32, 8, 0.8)));
     assert_eq!(
-        lagging.step(9, FailedSet::default()),
-        on_time.step(9, FailedSet::default()),
+        lagging.step(9),
+        on_time.step(9),
         "the early state reaches the inbox as if heard on time"
     );
 }

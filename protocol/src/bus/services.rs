@@ -416,8 +416,9 @@ impl Bus {
         ))
     }
 
-    /// The state service of module `module`. It keeps the latest state, so that a child that
-    /// starts listening to it (re-routed around a dead module, or restarted) gets it at once.
+    /// The state service of module `module`. It keeps no history: a child that starts listening
+    /// to it (re-routed around a dead module, or restarted) takes in the states sent from the
+    /// tick after it subscribed, by the one rule both runners follow (`module_node::ModuleInbox`).
     fn state_service(
         &self,
         module: usize,
@@ -429,7 +430,7 @@ impl Bus {
         >,
         BusError,
     > {
-        self.pub_sub::<StateEnvelope>(&state_service(module), 2, self.modules + 2, 8, 1)
+        self.pub_sub::<StateEnvelope>(&state_service(module), 2, self.modules + 2, 8, 0)
     }
 
     /// The state publisher of module `module`.
