@@ -32,6 +32,9 @@ pub struct Participant {
     last_tick_at: Instant,
     silence: Duration,
     rejected: u64,
+    /// This process's id, the incarnation every answer carries (read once: getpid is a system
+    /// call, and answers go out every tick).
+    incarnation: u64,
 }
 
 const IDLE: SetpointMessage = SetpointMessage::IDLE;
@@ -56,6 +59,7 @@ impl Participant {
             last_tick_at: Instant::now(),
             silence,
             rejected: 0,
+            incarnation: u64::from(std::process::id()),
         })
     }
 
@@ -107,8 +111,14 @@ impl Participant {
         setpoint: SetpointMessage,
     ) -> Result<(), BusError> {
         let send = BusError::send(super::services::ANSWER);
-        let incarnation = u64::from(std::process::id());
-        let answer = Answer::new(self.sender, self.run_id, tick, kind, incarnation, setpoint);
+        let answer = Answer::new(
+            self.sender,
+            self.run_id,
+            tick,
+            kind,
+            self.incarnation,
+            setpoint,
+        );
         self.answers.send_copy(answer).map_err(&send)?;
         self.notifier
             .notify()
