@@ -1,7 +1,7 @@
 //! The module-node process: one module's [`crate::ModuleSession`] (its [`crate::Firmware`]) on
 //! the iceoryx2 bus.
 //!
-//! Each tick the module blocks on the tick event (no busy spin), takes the tick, hands the
+//! Each tick the module blocks on the tick bell (no busy spin), takes the tick, hands the
 //! firmware every message due (parent states, parameter vectors), and answers with its state to
 //! its children and its setpoint to the physics server. Messages go through the same
 //! [`crate::ModuleInbox`] as in the in-process runner (emulated links, released no earlier than the tick

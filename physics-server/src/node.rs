@@ -59,7 +59,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let mut core = ServerCore::new(robot, &WorldConfig::from_section(&world))?;
     core.schedule_world_changes(world.changes());
     let bus = Bus::open_as(ProcessName::PhysicsServer, &options.bus, robot.len())?;
-    let (tick_pub, tick_notify, answers, listener) = bus.server_ports()?;
+    let (tick_pub, tick_bell, answers, listener) = bus.server_ports()?;
     let mut records = TickRecords::create(&options.run_dir, robot, scenario.pose_interval())?;
     let modules = robot.len();
     let mut barrier = Barrier::new(modules);
@@ -105,7 +105,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             hello.wait(&mut barrier, ports, &expected, &mut rejected);
             barrier.hellos_done(&expected);
         }
-        publish_tick(&tick_pub, &tick_notify, message)?;
+        publish_tick(&tick_pub, &tick_bell, message)?;
         barrier.open(k);
         let tick = Tick {
             run_id: options.run_id,
@@ -140,7 +140,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     }
     publish_tick(
         &tick_pub,
-        &tick_notify,
+        &tick_bell,
         stop_message(&core, options.run_id, ran),
     )?;
     records.finish()?;

@@ -43,7 +43,7 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
     let live = sandbox.wait_for_live_run(13, Duration::from_secs(60));
     // An intruder on the run's bus sends setpoints that would wreck the gait if they were used.
     let bus = join(&live, "intruder");
-    let (_ticks, _listener, answers, notifier) = bus.participant_ports().expect("ports");
+    let (_ticks, _bell, answers, notifier) = bus.participant_ports().expect("ports");
     let wild = SetpointMessage {
         target: 1.5,
         rate: 0.0,
@@ -70,7 +70,7 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
                     sent += 1;
                 }
             }
-            let _ = notifier.notify();
+            notifier.ring();
             // A trickle, not a flood: a flood would overflow the server's answer buffer.
             std::thread::sleep(Duration::from_millis(2));
             if Instant::now() >= until {
@@ -108,7 +108,7 @@ fn a_repeated_hello_of_a_participants_own_process_is_not_a_new_process() {
         .find(|p| p.name == "module-2")
         .expect("module-2 is registered");
     let bus = join(&live, "echo");
-    let (_ticks, _listener, answers, notifier) = bus.participant_ports().expect("ports");
+    let (_ticks, _bell, answers, notifier) = bus.participant_ports().expect("ports");
     let idle = SetpointMessage::IDLE;
     let until = Instant::now() + Duration::from_secs(2);
     let mut sent = 0;
@@ -124,7 +124,7 @@ fn a_repeated_hello_of_a_participants_own_process_is_not_a_new_process() {
         if answers.send_copy(hello).is_ok() {
             sent += 1;
         }
-        let _ = notifier.notify();
+        notifier.ring();
         std::thread::sleep(Duration::from_millis(2));
     }
     drop((answers, notifier, bus));

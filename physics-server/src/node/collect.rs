@@ -42,6 +42,8 @@ pub(super) fn wait_for_hellos(
 ) -> Result<(), ServerError> {
     let until = Instant::now() + options.startup_timeout;
     loop {
+        // The ring count before looking: a hello after the look wakes the wait below at once.
+        let seen = listener.seen();
         drain(answers, options.run_id, rejected, |a| {
             barrier.hello_at_start(a)
         });
@@ -58,7 +60,7 @@ pub(super) fn wait_for_hellos(
                 missing: missing.iter().map(|s| s.process().to_string()).collect(),
             });
         }
-        let _ = listener.timed_wait(|_| {}, Duration::from_millis(50));
+        listener.wait(seen, Duration::from_millis(50));
     }
 }
 
@@ -93,6 +95,7 @@ pub(super) fn collect(
     let mut next_check = Instant::now() + DEAD_CHECK;
     let mut dead: Vec<(Sender, Detection)> = Vec::new();
     loop {
+        let seen = listener.seen();
         drain(answers, run_id, rejected, |a| {
             if let AnswerEffect::Apply { module, setpoint } = barrier.answer(a) {
                 core.apply(module, &setpoint);
@@ -124,7 +127,7 @@ pub(super) fn collect(
         } else {
             until - now
         };
-        let _ = listener.timed_wait(|_| {}, wait.max(Duration::from_micros(100)));
+        listener.wait(seen, wait.max(Duration::from_micros(100)));
     }
     dead
 }

@@ -1,7 +1,7 @@
 //! The tick messages the server publishes.
 
 use crate::core::ServerCore;
-use protocol::bus::{BusError, Header, TickFlag, TickMessage, TickNotifier, TickPublisher};
+use protocol::bus::{BusError, Header, TickBell, TickFlag, TickMessage, TickPublisher};
 use protocol::message::Tick;
 use protocol::names::Sender;
 use protocol::robot::MAX_MODULES;
@@ -40,15 +40,15 @@ pub(super) fn stop_message(core: &ServerCore, run_id: u64, ran: Tick) -> TickMes
     }
 }
 
-/// Publishes a tick message and wakes its receivers.
+/// Publishes a tick message and rings the tick bell: every participant wakes.
 pub(super) fn publish_tick(
     publisher: &TickPublisher,
-    notifier: &TickNotifier,
+    bell: &TickBell,
     message: TickMessage,
 ) -> Result<(), BusError> {
     publisher
         .send_copy(message)
         .map_err(BusError::send("yamor/tick"))?;
-    notifier.notify().map_err(BusError::send("yamor/tick"))?;
+    bell.ring();
     Ok(())
 }

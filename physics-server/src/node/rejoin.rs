@@ -30,6 +30,7 @@ impl HelloWait<'_> {
         rejected: &mut u64,
     ) {
         loop {
+            let seen = listener.seen();
             drain(answers, self.run_id, rejected, |a| {
                 barrier.hello_between_ticks(a)
             });
@@ -48,7 +49,7 @@ impl HelloWait<'_> {
                 );
                 break;
             }
-            let _ = listener.timed_wait(|_| {}, Duration::from_millis(5));
+            listener.wait(seen, Duration::from_millis(5));
         }
     }
 }

@@ -1,8 +1,8 @@
 //! The iceoryx2 bus: payloads, service names, and the one helper through which every process
 //! opens every service with the same settings, sized for the robot.
 //!
-//! Services (each publish-subscribe service is paired with an event service of the same name, on
-//! which senders `notify()` after `send()` so that receivers can block instead of spinning):
+//! Services (the tick and answer services each have a [`Bell`], a futex in the domain's shared
+//! memory, which senders ring after `send()` so that receivers can block instead of spinning):
 //!
 //! | service | publishers | subscribers | payload |
 //! |---|---|---|---|
@@ -14,11 +14,13 @@
 //! Isolation: every run has its own domain ([`BusDomain`]: an iceoryx2 prefix and root folder),
 //! so concurrent runs never see each other.
 
+mod bell;
 mod domain;
 mod participant;
 mod payload;
 mod services;
 
+pub use bell::{Bell, BellError, BellName};
 pub use domain::{BusDomain, SHM_DIR};
 pub use participant::{Participant, TickError};
 pub use payload::{
@@ -28,9 +30,8 @@ pub use payload::{
 pub use services::{
     AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError, ListedNode,
     NodeLiveness, ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber,
-    TickListener, TickNotifier, TickPublisher, TickSubscriber, TopologyPublisher,
-    TopologySubscriber, decode_parameters, encode_parameters, list_nodes, reach_new_subscribers,
-    remove_dead_nodes,
+    TickBell, TickPublisher, TickSubscriber, TopologyPublisher, TopologySubscriber,
+    decode_parameters, encode_parameters, list_nodes, reach_new_subscribers, remove_dead_nodes,
 };
 
 /// Environment variable naming the run's iceoryx2 prefix.

@@ -1,9 +1,8 @@
 //! A module's or the master's side of the tick barrier.
 
+use super::bell::Bell;
 use super::payload::{Answer, AnswerKind, Rejected, TickFlag, TickMessage};
-use super::services::{
-    AnswerNotifier, AnswerPublisher, Bus, BusError, TickListener, TickSubscriber,
-};
+use super::services::{AnswerNotifier, AnswerPublisher, Bus, BusError, TickSubscriber};
 use crate::message::{SetpointMessage, Tick};
 use crate::names::Sender;
 use crate::signals::stop_requested;
@@ -20,12 +19,12 @@ pub enum TickError {
 }
 
 /// The ports and state every participant (module or master) needs to take part in the barrier:
-/// say hello until the first tick, block on the tick event, answer each tick.
+/// say hello until the first tick, block on the tick bell, answer each tick.
 pub struct Participant {
     sender: Sender,
     run_id: u64,
     ticks: TickSubscriber,
-    listener: TickListener,
+    bell: Bell,
     answers: AnswerPublisher,
     notifier: AnswerNotifier,
     started: bool,
@@ -47,12 +46,12 @@ impl Participant {
         run_id: u64,
         silence: Duration,
     ) -> Result<Self, BusError> {
-        let (ticks, listener, answers, notifier) = bus.participant_ports()?;
+        let (ticks, bell, answers, notifier) = bus.participant_ports()?;
         Ok(Participant {
             sender,
             run_id,
             ticks,
-            listener,
+            bell,
             answers,
             notifier,
             started: false,
@@ -68,8 +67,9 @@ impl Participant {
         self.rejected
     }
 
-    /// Blocks until the next tick; says hello every 50 ms until the first one arrives. `None`
-    /// when the run is over (the server's stop tick) or `stop` was raised.
+    /// Blocks until the next tick (asleep on the tick bell); says hello every 50 ms until the
+    /// first one arrives. `None` when the run is over (the server's stop tick) or `stop` was
+    /// raised.
     pub fn next_tick(&mut self, stop: &AtomicBool) -> Result<Option<TickMessage>, TickError> {
         loop {
             if stop_requested(stop) {
@@ -78,8 +78,8 @@ impl Participant {
             if !self.started {
                 self.answer(0, AnswerKind::Hello, IDLE)?;
             }
-            let wait = Duration::from_millis(if self.started { 500 } else { 50 });
-            let _ = self.listener.timed_wait(|_| {}, wait);
+            // The ring count before looking: a ring after the look wakes the wait below at once.
+            let seen = self.bell.seen();
             let mut newest = None;
             while let Ok(Some(sample)) = self.ticks.receive() {
                 let tick = *sample.payload();
@@ -100,6 +100,8 @@ impl Participant {
                 }
                 None => {}
             }
+            let wait = Duration::from_millis(if self.started { 500 } else { 50 });
+            self.bell.wait(seen, wait);
         }
     }
 
@@ -120,9 +122,7 @@ impl Participant {
             setpoint,
         );
         self.answers.send_copy(answer).map_err(&send)?;
-        self.notifier
-            .notify()
-            .map_err(|e| BusError::send(super::services::ANSWER)(e))?;
+        self.notifier.ring();
         Ok(())
     }
 

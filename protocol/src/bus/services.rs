@@ -1,12 +1,11 @@
 //! Opening the run's services, all with the same settings.
 
 use super::BusDomain;
+use super::bell::{Bell, BellError, BellName};
 use super::payload::{Answer, Header, StateEnvelope, TickMessage, TopologyMessage};
 use crate::message::ParameterMessage;
 use crate::names::ProcessName;
 use iceoryx2::node::NodeView;
-use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
@@ -16,18 +15,16 @@ use iceoryx2::prelude::*;
 pub type TickPublisher = Publisher<ipc::Service, TickMessage, ()>;
 /// Receives ticks (modules, master).
 pub type TickSubscriber = Subscriber<ipc::Service, TickMessage, ()>;
-/// Wakes the tick's receivers.
-pub type TickNotifier = Notifier<ipc::Service>;
-/// Blocks until a tick arrives.
-pub type TickListener = Listener<ipc::Service>;
 /// Publishes answers (modules, master).
 pub type AnswerPublisher = Publisher<ipc::Service, Answer, ()>;
 /// Receives answers (the physics server).
 pub type AnswerSubscriber = Subscriber<ipc::Service, Answer, ()>;
-/// Wakes the physics server.
-pub type AnswerNotifier = Notifier<ipc::Service>;
-/// Blocks until an answer arrives.
-pub type AnswerListener = Listener<ipc::Service>;
+/// Wakes the physics server: the answer [`Bell`].
+pub type AnswerNotifier = Bell;
+/// Blocks until an answer arrives: the answer [`Bell`].
+pub type AnswerListener = Bell;
+/// Wakes the participants for a tick, and blocks until one arrives: the tick [`Bell`].
+pub type TickBell = Bell;
 /// Publishes one module's states.
 pub type StatePublisher = Publisher<ipc::Service, StateEnvelope, ()>;
 /// Receives a parent's states.
@@ -74,6 +71,8 @@ pub enum BusError {
         #[source]
         source: Cause,
     },
+    #[error(transparent)]
+    Bell(#[from] BellError),
 }
 
 /// The error iceoryx2 (or the encoder) gave, kept whole as a [`BusError`]'s source (shared, so
@@ -215,6 +214,7 @@ const MAX_PARAMETER_BYTES: usize = crate::robot::MAX_MODULES * 32 + 32;
 pub struct Bus {
     node: Node<ipc::Service>,
     modules: usize,
+    domain: BusDomain,
 }
 
 fn err<E: std::error::Error + Send + Sync + 'static>(service: &str) -> impl Fn(E) -> BusError + '_ {
@@ -257,7 +257,11 @@ impl Bus {
                 source: std::sync::Arc::new(e),
             })?;
         private_shm(domain);
-        Ok(Bus { node, modules })
+        Ok(Bus {
+            node,
+            modules,
+            domain: domain.clone(),
+        })
     }
 
     /// The iceoryx2 node.
@@ -298,22 +302,6 @@ impl Bus {
             .map_err(err(name))
     }
 
-    fn event(
-        &self,
-        name: &str,
-        notifiers: usize,
-        listeners: usize,
-    ) -> Result<iceoryx2::service::port_factory::event::PortFactory<ipc::Service>, BusError> {
-        self.node
-            .service_builder(&Self::service_name(name)?)
-            .event()
-            .max_notifiers(notifiers)
-            .max_listeners(listeners)
-            .max_nodes(self.max_nodes())
-            .open_or_create()
-            .map_err(err(name))
-    }
-
     fn tick_service(
         &self,
     ) -> Result<
@@ -336,7 +324,7 @@ impl Bus {
         self.pub_sub::<Answer>(ANSWER, self.modules + 4, 2, 4 * (self.modules + 4), 0)
     }
 
-    /// The four services of the tick barrier: ticks, their event, answers, their event.
+    /// The two services of the tick barrier, ticks and answers; each is woken by its [`Bell`].
     #[allow(clippy::type_complexity)]
     fn barrier_services(
         &self,
@@ -347,72 +335,45 @@ impl Bus {
                 TickMessage,
                 (),
             >,
-            iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
             iceoryx2::service::port_factory::publish_subscribe::PortFactory<
                 ipc::Service,
                 Answer,
                 (),
             >,
-            iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
         ),
         BusError,
     > {
-        Ok((
-            self.tick_service()?,
-            self.event(TICK, 2, self.modules + 4)?,
-            self.answer_service()?,
-            self.event(ANSWER, self.modules + 4, 2)?,
-        ))
+        Ok((self.tick_service()?, self.answer_service()?))
     }
 
-    /// The physics server's ports: tick publisher and notifier, answer subscriber and listener.
+    /// The physics server's ports: tick publisher and the tick bell, answer subscriber and the
+    /// answer bell.
     pub fn server_ports(
         &self,
-    ) -> Result<
-        (
-            TickPublisher,
-            TickNotifier,
-            AnswerSubscriber,
-            AnswerListener,
-        ),
-        BusError,
-    > {
-        let (ticks, tick_event, answers, answer_event) = self.barrier_services()?;
+    ) -> Result<(TickPublisher, TickBell, AnswerSubscriber, AnswerListener), BusError> {
+        let (ticks, answers) = self.barrier_services()?;
         Ok((
             ticks.publisher_builder().create().map_err(port(TICK))?,
-            tick_event.notifier_builder().create().map_err(port(TICK))?,
+            Bell::open(&self.domain, BellName::Tick)?,
             answers
                 .subscriber_builder()
                 .create()
                 .map_err(port(ANSWER))?,
-            answer_event
-                .listener_builder()
-                .create()
-                .map_err(port(ANSWER))?,
+            Bell::open(&self.domain, BellName::Answer)?,
         ))
     }
 
-    /// A participant's ports: tick subscriber and listener, answer publisher and notifier.
+    /// A participant's ports: tick subscriber and the tick bell, answer publisher and the answer
+    /// bell.
     pub fn participant_ports(
         &self,
-    ) -> Result<
-        (
-            TickSubscriber,
-            TickListener,
-            AnswerPublisher,
-            AnswerNotifier,
-        ),
-        BusError,
-    > {
-        let (ticks, tick_event, answers, answer_event) = self.barrier_services()?;
+    ) -> Result<(TickSubscriber, TickBell, AnswerPublisher, AnswerNotifier), BusError> {
+        let (ticks, answers) = self.barrier_services()?;
         Ok((
             ticks.subscriber_builder().create().map_err(port(TICK))?,
-            tick_event.listener_builder().create().map_err(port(TICK))?,
+            Bell::open(&self.domain, BellName::Tick)?,
             answers.publisher_builder().create().map_err(port(ANSWER))?,
-            answer_event
-                .notifier_builder()
-                .create()
-                .map_err(port(ANSWER))?,
+            Bell::open(&self.domain, BellName::Answer)?,
         ))
     }
 
