@@ -148,6 +148,16 @@ fn table2_with_a_tiny_budget_writes_the_table_the_csvs_and_the_figures() {
                 .expect("shard")
         })
         .collect();
+    // What --resume keeps, and what the command's closing line leaves out of this sitting.
+    let kept = launch::experiment::table2::finished_runs(out.path()).expect("finished runs");
+    let all: Vec<_> = runs.iter().map(|r| (r.row, r.seed)).collect();
+    assert_eq!(kept, all);
+    let empty = tempfile::tempdir().expect("dir");
+    assert!(
+        launch::experiment::table2::finished_runs(empty.path())
+            .expect("no table")
+            .is_empty()
+    );
     let again = run_table2(
         &table,
         out.path(),

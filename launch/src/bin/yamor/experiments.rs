@@ -77,7 +77,7 @@ pub(crate) fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
 }
 
 pub(crate) fn table2(args: launch::cli::Table2Args) -> Result<()> {
-    use launch::experiment::table2::{Table2, run_table2, table::markdown_table};
+    use launch::experiment::table2::{Table2, finished_runs, run_table2, table::markdown_table};
     let context = || format!("yamor experiment table2 {}", args.file.display());
     let mut table = Table2::load(&args.file)
         .and_then(|t| t.with(args.seeds, args.minutes))
@@ -87,23 +87,46 @@ pub(crate) fn table2(args: launch::cli::Table2Args) -> Result<()> {
     let jobs = jobs_or_cores(args.jobs)?;
     let (file_kind, file_slurm) = (table.file.executor, table.file.slurm.as_ref());
     let executor = executor(file_kind, file_slurm, &args.executor, jobs).with_context(context)?;
+    // The runs an earlier sitting finished are in the table but not in this sitting's figures.
+    let earlier = if resume {
+        finished_runs(&out).with_context(context)?
+    } else {
+        Vec::new()
+    };
     let started = std::time::Instant::now();
     let progress = runs_bar("table2");
     let runs = run_table2(&table, &out, &executor, resume, progress.bar()).with_context(context)?;
     progress.finish();
     println!("{}", markdown_table(&runs));
     let wall = started.elapsed().as_secs_f64();
-    let simulated: f64 = runs.iter().map(|r| r.summary.minutes).sum();
-    let run_walls: f64 = runs.iter().map(|r| r.wall).sum();
+    let now: Vec<_> = runs
+        .iter()
+        .filter(|r| !earlier.contains(&(r.row, r.seed)))
+        .collect();
+    let simulated: f64 = now.iter().map(|r| r.summary.minutes).sum();
+    let run_walls: f64 = now.iter().map(|r| r.wall).sum();
     let on = match &executor {
         Executor::Local { jobs } => format!("on {jobs} threads"),
         Executor::Slurm(_) => "as Slurm tasks".to_string(),
     };
+    let kept = match runs.len() - now.len() {
+        0 => String::new(),
+        k => format!(" ({k} more kept from an earlier sitting)"),
+    };
+    if now.is_empty() {
+        println!(
+            "nothing left to run: all {} runs were kept from an earlier sitting; table2.md, \
+             table2.csv, runs.csv and the figures in {}",
+            runs.len(),
+            out.display()
+        );
+        return Ok(());
+    }
     println!(
-        "{} runs {on} in {wall:.0} s wall: {simulated:.0} simulated minutes, \
+        "{} runs{kept} {on} in {wall:.0} s wall: {simulated:.0} simulated minutes, \
          {:.2} wall s per simulated minute, {:.2}x parallel speed-up (sum of the runs' wall \
          times / wall); table2.md, table2.csv, runs.csv and the figures in {}",
-        runs.len(),
+        now.len(),
         wall / simulated.max(1e-9),
         run_walls / wall.max(1e-9),
         out.display()

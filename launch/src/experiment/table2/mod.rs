@@ -71,6 +71,21 @@ pub enum Table2Error {
 
 /// Runs `table` with `executor` into `out` and writes `table2.toml` (the file as run, without
 /// its executor), `table2.md`, `table2.csv`, `runs.csv` and the figures; returns every run.
+/// The runs of the table in `out` that an earlier sitting finished, which `--resume` keeps
+/// (none when `out` holds no table yet).
+pub fn finished_runs(out: &Path) -> Result<Vec<(Row, u64)>, Table2Error> {
+    use crate::executor::{Work, shard};
+    let copy = out.join("table2.toml");
+    if !copy.exists() {
+        return Ok(Vec::new());
+    }
+    let work = Table2Work::new(Table2::load(&copy)?, out)?;
+    Ok((0..work.len())
+        .filter(|&i| matches!(shard::read::<RunOutcome>(&work.shard(i)), Some(Ok(_))))
+        .map(|i| work.runs[i])
+        .collect())
+}
+
 /// `out` must not hold a table2 run yet, unless `resume`: then it must hold this table, and the
 /// runs whose run directories are complete are not run again. A run that fails does not stop
 /// the others: the table and the figures are written from those that ended, then the failures
