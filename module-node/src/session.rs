@@ -127,7 +127,8 @@ impl ModuleSession {
     }
 
     /// Handles tick `k`: what was sent before a restarted process's start is kept for it (the
-    /// newest topology and vector); the rest reaches the inbox. `None` while a restarted process waits for its start tick, silent.
+    /// newest topology and vector); the rest reaches the inbox. `None` while a restarted process
+    /// waits for its start tick, silent.
     pub fn step(&mut self, k: Tick) -> Option<Outbound> {
         let start = self.start(k);
         let held = |h: &Heard| start > 0 && h.sent() < start;

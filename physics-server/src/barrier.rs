@@ -19,9 +19,8 @@ pub const MAX_MISSES: u32 = 3;
 
 /// Whether the clock waits for module `i`'s new process before tick `k`: the tick before its
 /// restart, so that during that tick the master hands it the latest vector and topology, as the
-/// in-process runner gives them at the restart (or
-/// at the restart tick itself when it follows the death at once: no new process can be there
-/// before).
+/// in-process runner gives them at the restart (or at the restart tick itself when it follows
+/// the death at once: no new process can be there before).
 pub fn hello_due(faults: &FaultSchedule, i: usize, k: Tick) -> bool {
     match (faults.death(i), faults.restart(i)) {
         (Some(d), Some(r)) if r >= d + 2 => k + 1 == r,

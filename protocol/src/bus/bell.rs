@@ -162,7 +162,7 @@ impl Bell {
     pub fn wait(&self, seen: u32, timeout: Duration) {
         let timeout = libc::timespec {
             tv_sec: timeout.as_secs() as libc::time_t,
-            tv_nsec: libc::c_long::from(timeout.subsec_nanos() as i32),
+            tv_nsec: timeout.subsec_nanos() as libc::c_long,
         };
         self.sleepers().fetch_add(1, Ordering::SeqCst);
         if self.counter().load(Ordering::SeqCst) == seen {

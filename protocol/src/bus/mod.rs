@@ -8,7 +8,7 @@
 //! |---|---|---|---|
 //! | `yamor/tick` | physics server | modules, master | [`TickMessage`] |
 //! | `yamor/answer` | modules, master | physics server | [`Answer`] |
-//! | `yamor/state/<i>` | module i | its children | [`StateEnvelope`] |
+//! | `yamor/state/<i>` | module i | the modules whose delivery parent it is (its children, until a re-routing) | [`StateEnvelope`] |
 //! | `yamor/parameters` | master | modules (history 1: a late joiner gets the last vector) | postcard bytes of `Vec<ParameterMessage>`, [`Header`] as user header |
 //!
 //! Isolation: every run has its own domain ([`BusDomain`]: an iceoryx2 prefix and root folder),
