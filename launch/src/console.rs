@@ -6,8 +6,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::fs::File;
 use std::io::{IsTerminal, Write};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
 use std::thread::JoinHandle;
 use std::time::Duration;
 use tracing_subscriber::filter::{EnvFilter, Targets};
@@ -108,7 +108,8 @@ pub enum PlainEvery {
 /// A progress display: the indicatif bar on a terminal, plain lines on stderr without one.
 pub struct Progress {
     bar: ProgressBar,
-    plain: Option<(Arc<AtomicBool>, JoinHandle<()>)>,
+    /// The plain lines' thread and the sender whose drop stops it at once (no sleep to wait out).
+    plain: Option<(Sender<()>, JoinHandle<()>)>,
 }
 
 /// Evaluations between two plain progress lines of an optimisation.
@@ -124,10 +125,10 @@ impl Progress {
             return Progress { bar, plain: None };
         }
         // Without a terminal indicatif draws nothing; a thread prints its state now and then.
-        let done = Arc::new(AtomicBool::new(false));
+        let (done, stopped) = channel();
         let thread = {
-            let (bar, done, what) = (bar.clone(), done.clone(), what.to_string());
-            std::thread::spawn(move || plain_lines(&bar, &done, &what, every))
+            let (bar, what) = (bar.clone(), what.to_string());
+            std::thread::spawn(move || plain_lines(&bar, &stopped, &what, every))
         };
         Progress {
             bar,
@@ -148,7 +149,7 @@ impl Progress {
     fn stop(&mut self) {
         self.bar.finish_and_clear();
         if let Some((done, thread)) = self.plain.take() {
-            done.store(true, Ordering::SeqCst);
+            drop(done);
             let _ = thread.join();
         }
     }
@@ -169,12 +170,16 @@ pub fn evaluations_in(message: &str) -> Option<usize> {
         .and_then(|n| n.parse().ok())
 }
 
-fn plain_lines(bar: &ProgressBar, done: &AtomicBool, what: &str, every: PlainEvery) {
+/// How often the plain lines look at the bar.
+const PLAIN_EVERY: Duration = Duration::from_millis(200);
+
+fn plain_lines(bar: &ProgressBar, stopped: &Receiver<()>, what: &str, every: PlainEvery) {
     let mut last_evaluations = 0;
     let mut last_tenth = 0;
     let mut last_message = String::new();
-    while !done.load(Ordering::SeqCst) {
-        std::thread::sleep(Duration::from_millis(200));
+    // The sender is dropped when the display finishes: the wait ends at once, not at the next
+    // look (a 200 ms sleep here once added up to 0.2 s to every short `yamor sim`).
+    while let Err(RecvTimeoutError::Timeout) = stopped.recv_timeout(PLAIN_EVERY) {
         let message = bar.message();
         let tenth = match bar.length() {
             Some(len) if len > 0 => bar.position().min(len) * 10 / len,
