@@ -1,10 +1,12 @@
 //! The physics-server process: owns the clock and runs the lockstep barrier over iceoryx2.
 //!
-//! Tick k (docs/architecture.md, "One tick"): publish `Tick{k}` with the telemetry of the state at t_k; wait until
-//! every participant (each module, the master) has answered tick k, or the tick's wall-clock
-//! deadline has passed (a missing answer is then late and its previous setpoint stays in force,
-//! as a lost packet would); apply the setpoints, record the tick, step 10 ms of physics.
-//! `--realtime` starts tick k at k * 10 ms of wall-clock time and never waits past it.
+//! Tick k (docs/architecture.md, "One tick"): publish `Tick{k}` with the telemetry of the state at
+//! t_k; wait until every participant (each module, the master) has answered tick k, or the tick's
+//! wall-clock deadline has passed (a missing answer is then late and its previous setpoint stays
+//! in force, as a lost packet would); apply the setpoints, record the tick, step 10 ms of physics.
+//! In lockstep the modules get tick k + 1 early, before that step (`TickFlag::Early`), and the
+//! master its `Tick{k + 1}` after it. `--realtime` starts tick k at k * 10 ms of wall-clock time
+//! and never waits past it.
 
 use crate::barrier::Barrier;
 use crate::config::WorldConfig;
@@ -30,9 +32,9 @@ mod rejoin;
 use collect::{Tick, collect, drain, wait_for_hellos};
 pub use error::ServerError;
 use error::record_error;
-use messages::{publish_tick, stop_message, tick_message};
+use messages::{Wake, early_message, publish_tick, stop_message, tick_message};
 use pace::Pace;
-use rejoin::HelloWait;
+use rejoin::{HelloWait, welcome};
 
 /// How the server process is started.
 #[derive(Debug, Clone)]
@@ -59,7 +61,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let mut core = ServerCore::new(robot, &WorldConfig::from_section(&world))?;
     core.schedule_world_changes(world.changes());
     let bus = Bus::open_as(ProcessName::PhysicsServer, &options.bus, robot.len())?;
-    let (tick_pub, tick_bell, answers, listener) = bus.server_ports()?;
+    let (tick_pub, tick_bells, answers, listener) = bus.server_ports()?;
     let mut records = TickRecords::create(&options.run_dir, robot, scenario.pose_interval())?;
     let modules = robot.len();
     let mut barrier = Barrier::new(modules);
@@ -86,26 +88,24 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     let faults_path = log.path().to_path_buf();
     let names: Vec<String> = robot.modules.iter().map(|m| m.id.clone()).collect();
     let mut ran = 0;
+    // Whether the coming tick has started early for the modules (lockstep, see below).
+    let mut started_early = false;
     for k in 0..ticks {
-        if stop_requested(stop) {
+        // A tick the modules have started is run to its end.
+        if !started_early && stop_requested(stop) {
             tracing::warn!(tick = k, "stop requested: ending the run early");
             break;
         }
         let wait_until = pace.start(k);
         let message = tick_message(&mut core, options.run_id);
-        // In lockstep the clock first waits for the new processes due (so that they get this
-        // tick).
-        let expected = barrier.before_tick(k, &scenario.faults);
-        if !realtime {
-            let hello = HelloWait {
-                run_id: options.run_id,
-                until: Instant::now() + options.startup_timeout,
-                stop,
-            };
-            hello.wait(&mut barrier, ports, &expected, &mut rejected);
-            barrier.hellos_done(&expected);
-        }
-        publish_tick(&tick_pub, &tick_bell, message)?;
+        let wake = if started_early {
+            Wake::Master
+        } else {
+            let hello = hello_wait(options, stop, realtime);
+            welcome(k, &scenario, &mut barrier, ports, hello, &mut rejected);
+            Wake::Everyone
+        };
+        publish_tick(&tick_pub, &tick_bells, message, wake)?;
         barrier.open(k);
         let tick = Tick {
             run_id: options.run_id,
@@ -126,6 +126,18 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
             let logged = core.carry_out(event, scenario.faults.policy);
             log.record(k, logged, &names).map_err(&fault_error)?;
         }
+        // In lockstep the modules start the next tick now, while this tick's physics is
+        // stepped: a module's tick needs only the messages sent before it, all on the bus once
+        // the barrier closed (docs/architecture.md, "One tick"). The master waits for the
+        // state.
+        started_early =
+            !realtime && k + 1 < ticks && !barrier.stop_asked() && !stop_requested(stop);
+        if started_early {
+            let hello = hello_wait(options, stop, realtime);
+            welcome(k + 1, &scenario, &mut barrier, ports, hello, &mut rejected);
+            let early = early_message(&core, options.run_id, k + 1);
+            publish_tick(&tick_pub, &tick_bells, early, Wake::Modules)?;
+        }
         records.write(core.row())?;
         track.push(core.row().root.position);
         core.finish_tick();
@@ -140,8 +152,9 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     }
     publish_tick(
         &tick_pub,
-        &tick_bell,
+        &tick_bells,
         stop_message(&core, options.run_id, ran),
+        Wake::Everyone,
     )?;
     records.finish()?;
     let end = core.world().root_pose().position;
@@ -164,6 +177,20 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     }
     summary.write(&options.run_dir)?;
     Ok(summary)
+}
+
+/// How the clock waits for new processes before a tick: in lockstep up to the startup timeout,
+/// in real time not at all.
+fn hello_wait<'a>(
+    options: &ServerOptions,
+    stop: &'a AtomicBool,
+    realtime: bool,
+) -> Option<HelloWait<'a>> {
+    (!realtime).then(|| HelloWait {
+        run_id: options.run_id,
+        until: Instant::now() + options.startup_timeout,
+        stop,
+    })
 }
 
 pub use crate::barrier::MAX_MISSES;

@@ -1,7 +1,7 @@
 //! Foreign and corrupt bus messages are rejected and counted, never used.
 
 use protocol::Sender;
-use protocol::bus::{Answer, AnswerKind, Bus, BusDomain, Header, PROTOCOL_VERSION};
+use protocol::bus::{Answer, AnswerKind, BellName, Bus, BusDomain, Header, PROTOCOL_VERSION};
 use protocol::message::SetpointMessage;
 use std::time::{Duration, Instant};
 use yamor_tests::{Sandbox, leftovers, run_domain, text};
@@ -43,7 +43,7 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
     let live = sandbox.wait_for_live_run(13, Duration::from_secs(60));
     // An intruder on the run's bus sends setpoints that would wreck the gait if they were used.
     let bus = join(&live, "intruder");
-    let (_ticks, _bell, answers, notifier) = bus.participant_ports().expect("ports");
+    let (_ticks, _bell, answers, notifier) = bus.participant_ports(BellName::Tick).expect("ports");
     let wild = SetpointMessage {
         target: 1.5,
         rate: 0.0,
@@ -108,7 +108,7 @@ fn a_repeated_hello_of_a_participants_own_process_is_not_a_new_process() {
         .find(|p| p.name == "module-2")
         .expect("module-2 is registered");
     let bus = join(&live, "echo");
-    let (_ticks, _bell, answers, notifier) = bus.participant_ports().expect("ports");
+    let (_ticks, _bell, answers, notifier) = bus.participant_ports(BellName::Tick).expect("ports");
     let idle = SetpointMessage::IDLE;
     let until = Instant::now() + Duration::from_secs(2);
     let mut sent = 0;

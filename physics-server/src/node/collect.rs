@@ -76,6 +76,10 @@ pub(super) struct Tick<'a> {
 /// again at this interval.
 const DEAD_CHECK: Duration = Duration::from_millis(20);
 
+/// How long the server looks for answers before it sleeps on the answer bell: in lockstep the
+/// last answers of a tick come soon after the tick's state (the master's first of all).
+const ANSWER_SPIN: Duration = Duration::from_micros(200);
+
 /// Collects the answers to the barrier's open tick until it is complete or `until` passes,
 /// applying each setpoint to `core`. A participant still missing after [`DEAD_CHECK`] is looked
 /// for among the dead nodes. Returns the dead found (new processes' hellos included), in the
@@ -127,7 +131,7 @@ pub(super) fn collect(
         } else {
             until - now
         };
-        listener.wait(seen, wait.max(Duration::from_micros(100)));
+        listener.wait_spinning(seen, ANSWER_SPIN, wait.max(Duration::from_micros(100)));
     }
     dead
 }

@@ -1,9 +1,10 @@
 //! The tick messages the server publishes.
 
 use crate::core::ServerCore;
-use protocol::bus::{BusError, Header, TickBell, TickFlag, TickMessage, TickPublisher};
+use protocol::bus::{BusError, Header, TickBells, TickFlag, TickMessage, TickPublisher};
 use protocol::message::Tick;
 use protocol::names::Sender;
+use protocol::pose::Pose;
 use protocol::robot::MAX_MODULES;
 
 /// Begins the core's next tick and returns its message: the state at its start, the failed set
@@ -27,6 +28,20 @@ pub(super) fn tick_message(core: &mut ServerCore, run_id: u64) -> TickMessage {
     message
 }
 
+/// The early message of tick `k` (lockstep): the modules may start it while the server steps the
+/// physics of tick `k - 1`. It carries the tick and the failed set, not the state.
+pub(super) fn early_message(core: &ServerCore, run_id: u64, k: Tick) -> TickMessage {
+    TickMessage {
+        header: Header::new(Sender::Server, run_id, k),
+        stop: TickFlag::Early.wire(),
+        modules: core.row().angles.len() as u32,
+        root: Pose::default(),
+        angles: [0.0; MAX_MODULES],
+        failed: core.failed().0,
+        acks: [0; MAX_MODULES],
+    }
+}
+
 /// The message that ends the run after `ran` ticks.
 pub(super) fn stop_message(core: &ServerCore, run_id: u64, ran: Tick) -> TickMessage {
     TickMessage {
@@ -40,15 +55,32 @@ pub(super) fn stop_message(core: &ServerCore, run_id: u64, ran: Tick) -> TickMes
     }
 }
 
-/// Publishes a tick message and rings the tick bell: every participant wakes.
+/// Whose bell a tick message rings: who acts on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Wake {
+    /// The modules (an early tick).
+    Modules,
+    /// The master (the state of a tick the modules started early).
+    Master,
+    /// Every participant (a tick that did not start early, the stop).
+    Everyone,
+}
+
+/// Publishes a tick message and rings the bells of those who act on it.
 pub(super) fn publish_tick(
     publisher: &TickPublisher,
-    bell: &TickBell,
+    bells: &TickBells,
     message: TickMessage,
+    wake: Wake,
 ) -> Result<(), BusError> {
     publisher
         .send_copy(message)
         .map_err(BusError::send("yamor/tick"))?;
-    bell.ring();
+    if wake != Wake::Master {
+        bells.modules.ring();
+    }
+    if wake != Wake::Modules {
+        bells.master.ring();
+    }
     Ok(())
 }

@@ -7,6 +7,7 @@ use super::drain;
 use crate::barrier::Barrier;
 use protocol::bus::{AnswerListener, AnswerSubscriber};
 use protocol::names::Sender;
+use protocol::scenario::Scenario;
 use protocol::signals::stop_requested;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
@@ -51,5 +52,22 @@ impl HelloWait<'_> {
             }
             listener.wait(seen, Duration::from_millis(5));
         }
+    }
+}
+
+/// Before tick `k`'s first message: the barrier learns who comes back at `k`, and in lockstep
+/// (`hello`) the clock waits for the new processes due, so that they get this tick.
+pub(super) fn welcome(
+    k: protocol::message::Tick,
+    scenario: &Scenario,
+    barrier: &mut Barrier,
+    ports: (&AnswerSubscriber, &AnswerListener),
+    hello: Option<HelloWait>,
+    rejected: &mut u64,
+) {
+    let expected = barrier.before_tick(k, &scenario.faults);
+    if let Some(hello) = hello {
+        hello.wait(barrier, ports, &expected, rejected);
+        barrier.hellos_done(&expected);
     }
 }

@@ -3,9 +3,9 @@
 //! server is not asleep), and how each sleeps until then with one.
 //!
 //! A bell is a 32-bit ring counter and a count of sleepers in a shared-memory file of the run's
-//! domain (`/dev/shm/<prefix>tick_bell` and `<prefix>answer_bell`, removed with the domain's other
-//! files), and a futex on the counter. The sender publishes its message on the iceoryx2 service,
-//! then [`Bell::ring`]s: it increments the counter and, if anyone sleeps on the bell, wakes them
+//! domain (`/dev/shm/<prefix>tick_bell`, `<prefix>pose_bell` and `<prefix>answer_bell`, removed
+//! with the domain's other files), and a futex on the counter. The sender publishes its message
+//! on the iceoryx2 service, then [`Bell::ring`]s: it increments the counter and, if anyone sleeps on the bell, wakes them
 //! all (`FUTEX_WAKE`). A receiver reads the counter ([`Bell::seen`]) before it looks for
 //! messages, and when it needs more it [`Bell::wait`]s for the counter to move on from what it
 //! read (`FUTEX_WAIT`, with a timeout), so a ring between its look and its wait is never missed.
@@ -30,8 +30,12 @@ const BELL_BYTES: usize = 4096;
 /// Which bell of the barrier.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BellName {
-    /// The server rings it after publishing a tick; the participants sleep on it.
+    /// The server rings it after publishing a tick the modules act on; the modules sleep on it.
     Tick,
+    /// The server rings it after publishing a tick with the state at its start; the master
+    /// sleeps on it (in lockstep the modules start a tick before the server has that state, see
+    /// [`super::TickFlag::Early`]).
+    Pose,
     /// A participant rings it after answering; the server sleeps on it.
     Answer,
 }
@@ -40,6 +44,7 @@ impl BellName {
     fn file(self) -> &'static str {
         match self {
             BellName::Tick => "tick_bell",
+            BellName::Pose => "pose_bell",
             BellName::Answer => "answer_bell",
         }
     }
@@ -158,8 +163,8 @@ impl Bell {
     }
 
     /// Sleeps until the bell rings after `seen` was read (at once if it has already), a signal,
-    /// or `timeout`.
-    pub fn wait(&self, seen: u32, timeout: Duration) {
+    /// or `timeout`. Returns whether it rang.
+    pub fn wait(&self, seen: u32, timeout: Duration) -> bool {
         let timeout = libc::timespec {
             tv_sec: timeout.as_secs() as libc::time_t,
             tv_nsec: timeout.subsec_nanos() as libc::c_long,
@@ -181,6 +186,24 @@ impl Bell {
             }
         }
         self.sleepers().fetch_sub(1, Ordering::SeqCst);
+        self.counter().load(Ordering::SeqCst) != seen
+    }
+
+    /// Like [`Bell::wait`], but first looks at the counter for up to `spin`, giving the
+    /// processor away between looks (`sched_yield`), before it sleeps. A ring in that time
+    /// wakes nobody: the ringer sees no sleeper and makes no system call, and the waiter is
+    /// not sent to sleep and woken again (on a virtual machine a wake-up of an idle processor
+    /// is the most expensive step of a tick). For a waiter whose ring is due shortly.
+    pub fn wait_spinning(&self, seen: u32, spin: Duration, timeout: Duration) -> bool {
+        let started = std::time::Instant::now();
+        let spin = spin.min(timeout);
+        while started.elapsed() < spin {
+            if self.counter().load(Ordering::SeqCst) != seen {
+                return true;
+            }
+            std::thread::yield_now();
+        }
+        self.wait(seen, timeout.saturating_sub(started.elapsed()))
     }
 }
 
@@ -248,6 +271,44 @@ mod tests {
         assert!(
             waited >= Duration::from_millis(25),
             "slept until the timeout: {waited:?}"
+        );
+    }
+
+    #[test]
+    fn a_ring_during_the_spin_ends_the_wait_without_sleeping() {
+        let d = domain("spin");
+        let ringer = Bell::open(&d, BellName::Answer).expect("bell");
+        let waiter = Bell::open(&d, BellName::Answer).expect("bell");
+        let seen = waiter.seen();
+        let started = Instant::now();
+        let thread = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(2));
+            ringer.ring();
+        });
+        let rang = waiter.wait_spinning(seen, Duration::from_secs(10), Duration::from_secs(20));
+        let waited = started.elapsed();
+        let _ = thread.join();
+        let _ = std::fs::remove_file(Bell::path(&d, BellName::Answer));
+        assert!(rang);
+        assert!(
+            waited < Duration::from_secs(10),
+            "spun to the end: {waited:?}"
+        );
+    }
+
+    #[test]
+    fn a_spinning_wait_without_a_ring_ends_at_its_timeout() {
+        let d = domain("spin-timeout");
+        let bell = Bell::open(&d, BellName::Answer).expect("bell");
+        let seen = bell.seen();
+        let started = Instant::now();
+        let rang = bell.wait_spinning(seen, Duration::from_millis(5), Duration::from_millis(20));
+        let waited = started.elapsed();
+        let _ = std::fs::remove_file(Bell::path(&d, BellName::Answer));
+        assert!(!rang);
+        assert!(
+            waited >= Duration::from_millis(20),
+            "returned early: {waited:?}"
         );
     }
 }

@@ -30,7 +30,7 @@ pub use payload::{
 pub use services::{
     AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError, ListedNode,
     NodeLiveness, ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber,
-    TickBell, TickPublisher, TickSubscriber, TopologyPublisher, TopologySubscriber,
+    TickBell, TickBells, TickPublisher, TickSubscriber, TopologyPublisher, TopologySubscriber,
     decode_parameters, encode_parameters, list_nodes, reach_new_subscribers, remove_dead_nodes,
 };
 

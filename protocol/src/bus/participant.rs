@@ -1,6 +1,6 @@
 //! A module's or the master's side of the tick barrier.
 
-use super::bell::Bell;
+use super::bell::{Bell, BellName};
 use super::payload::{Answer, AnswerKind, Rejected, TickFlag, TickMessage};
 use super::services::{AnswerNotifier, AnswerPublisher, Bus, BusError, TickSubscriber};
 use crate::message::{SetpointMessage, Tick};
@@ -20,8 +20,16 @@ pub enum TickError {
 
 /// The ports and state every participant (module or master) needs to take part in the barrier:
 /// say hello until the first tick, block on the tick bell, answer each tick.
+///
+/// A module acts on a tick's first message, early ([`TickFlag::Early`]) or not, and sleeps on
+/// the tick bell; the master acts only on the message with the state ([`TickFlag::RunOn`]) and
+/// sleeps on the pose bell. Each tick is handed out once.
 pub struct Participant {
     sender: Sender,
+    /// Whether early ticks are acted on (a module) or ignored (the master).
+    takes_early: bool,
+    /// The last tick handed out.
+    last: Option<Tick>,
     run_id: u64,
     ticks: TickSubscriber,
     bell: Bell,
@@ -29,6 +37,8 @@ pub struct Participant {
     notifier: AnswerNotifier,
     started: bool,
     last_tick_at: Instant,
+    /// Wall-clock time between the last two ticks handed out.
+    gap: Duration,
     silence: Duration,
     rejected: u64,
     /// This process's id, the incarnation every answer carries (read once: getpid is a system
@@ -38,6 +48,16 @@ pub struct Participant {
 
 const IDLE: SetpointMessage = SetpointMessage::IDLE;
 
+/// How long the master looks for its next tick before it sleeps on the pose bell: about one
+/// physics step, while the modules run their early tick beside it. Waking it from sleep costs
+/// the server more (on a virtual machine, tens of microseconds per tick) than the look costs a
+/// processor that would be idle.
+const MASTER_SPIN: Duration = Duration::from_micros(1000);
+
+/// The master looks before it sleeps only while ticks come this close together (lockstep; in
+/// real time they are 10 ms apart).
+const SPIN_WHEN_TICKS_WITHIN: Duration = Duration::from_millis(3);
+
 impl Participant {
     /// Joins the barrier as `sender` of run `run_id`; gives up after `silence` without a tick.
     pub fn new(
@@ -46,9 +66,17 @@ impl Participant {
         run_id: u64,
         silence: Duration,
     ) -> Result<Self, BusError> {
-        let (ticks, bell, answers, notifier) = bus.participant_ports()?;
+        let takes_early = sender != Sender::Master;
+        let bell = if takes_early {
+            BellName::Tick
+        } else {
+            BellName::Pose
+        };
+        let (ticks, bell, answers, notifier) = bus.participant_ports(bell)?;
         Ok(Participant {
             sender,
+            takes_early,
+            last: None,
             run_id,
             ticks,
             bell,
@@ -56,6 +84,7 @@ impl Participant {
             notifier,
             started: false,
             last_tick_at: Instant::now(),
+            gap: Duration::MAX,
             silence,
             rejected: 0,
             incarnation: u64::from(std::process::id()),
@@ -67,9 +96,10 @@ impl Participant {
         self.rejected
     }
 
-    /// Blocks until the next tick (asleep on the tick bell); says hello every 50 ms until the
+    /// Blocks until the next tick (asleep on its tick bell); says hello every 50 ms until the
     /// first one arrives. `None` when the run is over (the server's stop tick) or `stop` was
-    /// raised.
+    /// raised. A tick already handed out (its early message, then the one with the state) is
+    /// not handed out again.
     pub fn next_tick(&mut self, stop: &AtomicBool) -> Result<Option<TickMessage>, TickError> {
         loop {
             if stop_requested(stop) {
@@ -85,15 +115,22 @@ impl Participant {
                 let tick = *sample.payload();
                 let checked = tick.header.check_from(self.run_id, Sender::Server);
                 match checked.and_then(|()| tick.flag()) {
-                    Ok(flag) => newest = Some((tick, flag)),
+                    Ok(flag) if self.takes(flag, tick.header.tick) => newest = Some((tick, flag)),
+                    Ok(_) => {}
                     Err(why) => self.reject(why),
                 }
             }
             match newest {
                 Some((tick, flag)) => {
                     self.started = true;
-                    self.last_tick_at = Instant::now();
-                    return Ok((flag == TickFlag::RunOn).then_some(tick));
+                    let now = Instant::now();
+                    self.gap = now.saturating_duration_since(self.last_tick_at);
+                    self.last_tick_at = now;
+                    if flag == TickFlag::Stop {
+                        return Ok(None);
+                    }
+                    self.last = Some(tick.header.tick);
+                    return Ok(Some(tick));
                 }
                 None if self.started && self.last_tick_at.elapsed() > self.silence => {
                     return Err(TickError::ServerSilent(self.silence));
@@ -101,8 +138,24 @@ impl Participant {
                 None => {}
             }
             let wait = Duration::from_millis(if self.started { 500 } else { 50 });
-            self.bell.wait(seen, wait);
+            if !self.takes_early {
+                // The master in lockstep: the state comes about one physics step after its
+                // answer. In real time (ticks 10 ms apart) it sleeps.
+                let spin = if self.started && self.gap < SPIN_WHEN_TICKS_WITHIN {
+                    MASTER_SPIN
+                } else {
+                    Duration::ZERO
+                };
+                self.bell.wait_spinning(seen, spin, wait);
+            } else {
+                self.bell.wait(seen, wait);
+            }
         }
+    }
+
+    /// Whether a tick message with `flag` for tick `k` is one to act on.
+    fn takes(&self, flag: TickFlag, k: Tick) -> bool {
+        acts_on(self.takes_early, self.last, flag, k)
     }
 
     /// Answers tick `tick` and wakes the server.
@@ -140,5 +193,48 @@ impl Participant {
     fn reject(&mut self, why: Rejected) {
         self.rejected += 1;
         tracing::warn!(%why, "tick rejected");
+    }
+}
+
+/// Whether a participant acts on a tick message with `flag` for tick `k`, when it takes early
+/// ticks (`takes_early`: a module) or not (the master) and last handed out tick `last`.
+fn acts_on(takes_early: bool, last: Option<Tick>, flag: TickFlag, k: Tick) -> bool {
+    let new = last.is_none_or(|last| k > last);
+    match flag {
+        TickFlag::Stop => true,
+        TickFlag::RunOn => new,
+        TickFlag::Early => takes_early && new,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::acts_on;
+    use crate::bus::TickFlag;
+
+    #[test]
+    fn a_module_acts_on_an_early_tick_and_not_again_on_its_state() {
+        assert!(acts_on(true, Some(4), TickFlag::Early, 5));
+        assert!(!acts_on(true, Some(5), TickFlag::RunOn, 5));
+        assert!(acts_on(true, Some(5), TickFlag::Early, 6));
+    }
+
+    #[test]
+    fn a_module_that_missed_the_early_tick_acts_on_its_state() {
+        assert!(acts_on(true, Some(4), TickFlag::RunOn, 5));
+        assert!(acts_on(true, None, TickFlag::RunOn, 0));
+    }
+
+    #[test]
+    fn the_master_ignores_early_ticks_and_acts_on_the_state() {
+        assert!(!acts_on(false, Some(4), TickFlag::Early, 5));
+        assert!(acts_on(false, Some(4), TickFlag::RunOn, 5));
+        assert!(!acts_on(false, Some(5), TickFlag::RunOn, 5));
+    }
+
+    #[test]
+    fn everyone_acts_on_the_stop() {
+        assert!(acts_on(true, Some(9), TickFlag::Stop, 9));
+        assert!(acts_on(false, Some(9), TickFlag::Stop, 9));
     }
 }

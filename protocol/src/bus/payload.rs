@@ -8,7 +8,7 @@ use crate::robot::MAX_MODULES;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of the bus protocol; a message of another version is rejected.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Carried by every message.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
@@ -95,8 +95,8 @@ impl Header {
 pub struct TickMessage {
     /// Sender is the server; `tick` is the tick that starts.
     pub header: Header,
-    /// [`TickFlag`] on the wire: 0 run on, 1 the run is over (participants stop). Read it with
-    /// [`TickMessage::flag`].
+    /// [`TickFlag`] on the wire: 0 run on, 1 the run is over (participants stop), 2 the tick
+    /// starts early for the modules. Read it with [`TickMessage::flag`].
     pub stop: u32,
     /// Number of valid entries of `angles`.
     pub modules: u32,
@@ -114,10 +114,17 @@ pub struct TickMessage {
 /// Whether the run goes on after a tick message.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TickFlag {
-    /// A tick starts: answer it.
+    /// A tick starts, with the state at its start: answer it.
     RunOn,
     /// The run is over: stop.
     Stop,
+    /// In lockstep, the tick starts for the modules only, before the server has stepped the
+    /// physics of the tick before: a module's tick needs nothing of that step (it needs the tick
+    /// number, and the messages sent during the ticks before, all on the bus once the barrier
+    /// closed). Its `root`, `angles` and `acks` are not filled in. The tick's [`TickFlag::RunOn`]
+    /// message follows once the physics is stepped; a module that already answered the tick
+    /// ignores it, and the master, who needs the state, acts on that one only.
+    Early,
 }
 
 impl TickFlag {
@@ -126,6 +133,7 @@ impl TickFlag {
         match self {
             TickFlag::RunOn => 0,
             TickFlag::Stop => 1,
+            TickFlag::Early => 2,
         }
     }
 }
@@ -137,6 +145,7 @@ impl TickMessage {
         match self.stop {
             0 => Ok(TickFlag::RunOn),
             1 => Ok(TickFlag::Stop),
+            2 => Ok(TickFlag::Early),
             other => Err(Rejected::TickFlag(other)),
         }
     }

@@ -25,6 +25,17 @@ pub type AnswerNotifier = Bell;
 pub type AnswerListener = Bell;
 /// Wakes the participants for a tick, and blocks until one arrives: the tick [`Bell`].
 pub type TickBell = Bell;
+
+/// The server's two tick bells: the modules sleep on one ([`BellName::Tick`]), the master on the
+/// other ([`BellName::Pose`]), so that an early tick ([`super::TickFlag::Early`]) wakes only the
+/// modules and the tick's state after it only the master.
+#[derive(Debug)]
+pub struct TickBells {
+    /// Rung for every tick the modules act on, and at the stop.
+    pub modules: Bell,
+    /// Rung for every tick with its state, and at the stop.
+    pub master: Bell,
+}
 /// Publishes one module's states.
 pub type StatePublisher = Publisher<ipc::Service, StateEnvelope, ()>;
 /// Receives a parent's states.
@@ -346,15 +357,18 @@ impl Bus {
         Ok((self.tick_service()?, self.answer_service()?))
     }
 
-    /// The physics server's ports: tick publisher and the tick bell, answer subscriber and the
+    /// The physics server's ports: tick publisher and the tick bells, answer subscriber and the
     /// answer bell.
     pub fn server_ports(
         &self,
-    ) -> Result<(TickPublisher, TickBell, AnswerSubscriber, AnswerListener), BusError> {
+    ) -> Result<(TickPublisher, TickBells, AnswerSubscriber, AnswerListener), BusError> {
         let (ticks, answers) = self.barrier_services()?;
         Ok((
             ticks.publisher_builder().create().map_err(port(TICK))?,
-            Bell::open(&self.domain, BellName::Tick)?,
+            TickBells {
+                modules: Bell::open(&self.domain, BellName::Tick)?,
+                master: Bell::open(&self.domain, BellName::Pose)?,
+            },
             answers
                 .subscriber_builder()
                 .create()
@@ -363,15 +377,17 @@ impl Bus {
         ))
     }
 
-    /// A participant's ports: tick subscriber and the tick bell, answer publisher and the answer
-    /// bell.
+    /// A participant's ports: tick subscriber and the tick bell it sleeps on (`bell`:
+    /// [`BellName::Tick`] for a module, [`BellName::Pose`] for the master), answer publisher and
+    /// the answer bell.
     pub fn participant_ports(
         &self,
+        bell: BellName,
     ) -> Result<(TickSubscriber, TickBell, AnswerPublisher, AnswerNotifier), BusError> {
         let (ticks, answers) = self.barrier_services()?;
         Ok((
             ticks.subscriber_builder().create().map_err(port(TICK))?,
-            Bell::open(&self.domain, BellName::Tick)?,
+            Bell::open(&self.domain, bell)?,
             answers.publisher_builder().create().map_err(port(ANSWER))?,
             Bell::open(&self.domain, BellName::Answer)?,
         ))
