@@ -26,8 +26,6 @@ pub enum TickError {
 /// sleeps on the pose bell. Each tick is handed out once.
 pub struct Participant {
     sender: Sender,
-    /// Whether early ticks are acted on (a module) or ignored (the master).
-    takes_early: bool,
     /// The last tick handed out.
     last: Option<Tick>,
     run_id: u64,
@@ -66,8 +64,7 @@ impl Participant {
         run_id: u64,
         silence: Duration,
     ) -> Result<Self, BusError> {
-        let takes_early = sender != Sender::Master;
-        let bell = if takes_early {
+        let bell = if takes_early(sender) {
             BellName::Tick
         } else {
             BellName::Pose
@@ -75,7 +72,6 @@ impl Participant {
         let (ticks, bell, answers, notifier) = bus.participant_ports(bell)?;
         Ok(Participant {
             sender,
-            takes_early,
             last: None,
             run_id,
             ticks,
@@ -138,7 +134,7 @@ impl Participant {
                 None => {}
             }
             let wait = Duration::from_millis(if self.started { 500 } else { 50 });
-            if !self.takes_early {
+            if !takes_early(self.sender) {
                 // The master in lockstep: the state comes about one physics step after its
                 // answer. In real time (ticks 10 ms apart) it sleeps.
                 let spin = if self.started && self.gap < SPIN_WHEN_TICKS_WITHIN {
@@ -155,7 +151,7 @@ impl Participant {
 
     /// Whether a tick message with `flag` for tick `k` is one to act on.
     fn takes(&self, flag: TickFlag, k: Tick) -> bool {
-        acts_on(self.takes_early, self.last, flag, k)
+        acts_on(takes_early(self.sender), self.last, flag, k)
     }
 
     /// Answers tick `tick` and wakes the server.
@@ -194,6 +190,11 @@ impl Participant {
         self.rejected += 1;
         tracing::warn!(%why, "tick rejected");
     }
+}
+
+/// Whether `sender` acts on early ticks: a module does, the master does not.
+fn takes_early(sender: Sender) -> bool {
+    sender != Sender::Master
 }
 
 /// Whether a participant acts on a tick message with `flag` for tick `k`, when it takes early
