@@ -32,7 +32,7 @@ mod rejoin;
 use collect::{Tick, collect, drain, wait_for_hellos};
 pub use error::ServerError;
 use error::record_error;
-use messages::{Wake, early_message, publish_tick, stop_message, tick_message};
+use messages::{ServerBells, Wake, early_message, publish_tick, stop_message, tick_message};
 use pace::Pace;
 use rejoin::{HelloWait, welcome};
 
@@ -62,6 +62,7 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
     core.schedule_world_changes(world.changes());
     let bus = Bus::open_as(ProcessName::PhysicsServer, &options.bus, robot.len())?;
     let (tick_pub, tick_bells, answers, listener) = bus.server_ports()?;
+    let tick_bells = ServerBells::new(tick_bells)?;
     let mut records = TickRecords::create(&options.run_dir, robot, scenario.pose_interval())?;
     let modules = robot.len();
     let mut barrier = Barrier::new(modules);

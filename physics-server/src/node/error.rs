@@ -30,6 +30,8 @@ pub enum ServerError {
     Interrupted,
     #[error(transparent)]
     File(#[from] protocol::run_files::RecordError),
+    #[error(transparent)]
+    Ringer(#[from] protocol::bus::RingerError),
 }
 
 impl From<RecordsError> for ServerError {

@@ -1,7 +1,9 @@
 //! The tick messages the server publishes.
 
 use crate::core::ServerCore;
-use protocol::bus::{BusError, Header, TickBells, TickFlag, TickMessage, TickPublisher};
+use protocol::bus::{
+    Bell, BusError, Header, Ringer, RingerError, TickBells, TickFlag, TickMessage, TickPublisher,
+};
 use protocol::message::Tick;
 use protocol::names::Sender;
 use protocol::pose::Pose;
@@ -58,7 +60,7 @@ pub(super) fn stop_message(core: &ServerCore, run_id: u64, ran: Tick) -> TickMes
 /// Whose bell a tick message rings: who acts on it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Wake {
-    /// The modules (an early tick).
+    /// The modules (an early tick): rung by the ringer's thread while the server steps on.
     Modules,
     /// The master (the state of a tick the modules started early).
     Master,
@@ -66,21 +68,41 @@ pub(super) enum Wake {
     Everyone,
 }
 
+/// The server's two tick bells. The modules' bell has a thread of its own
+/// ([`protocol::bus::Ringer`]): waking a dozen modules costs more than the rest of a tick's
+/// bus work, and the early tick's ring comes just before the physics step.
+pub(super) struct ServerBells {
+    modules: Ringer,
+    master: Bell,
+}
+
+impl ServerBells {
+    /// Gives the modules' bell its ringing thread.
+    pub(super) fn new(bells: TickBells) -> Result<ServerBells, RingerError> {
+        Ok(ServerBells {
+            modules: Ringer::spawn(bells.modules)?,
+            master: bells.master,
+        })
+    }
+}
+
 /// Publishes a tick message and rings the bells of those who act on it.
 pub(super) fn publish_tick(
     publisher: &TickPublisher,
-    bells: &TickBells,
+    bells: &ServerBells,
     message: TickMessage,
     wake: Wake,
 ) -> Result<(), BusError> {
     publisher
         .send_copy(message)
         .map_err(BusError::send("yamor/tick"))?;
-    if wake != Wake::Master {
-        bells.modules.ring();
-    }
-    if wake != Wake::Modules {
-        bells.master.ring();
+    match wake {
+        Wake::Modules => bells.modules.ring_later(),
+        Wake::Master => bells.master.ring(),
+        Wake::Everyone => {
+            bells.modules.ring_now();
+            bells.master.ring();
+        }
     }
     Ok(())
 }

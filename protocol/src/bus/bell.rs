@@ -17,6 +17,7 @@
 //! a module process's system calls per tick.
 
 use super::domain::{BusDomain, SHM_DIR};
+use super::futex::{self, Sharing};
 use std::fs::OpenOptions;
 use std::os::fd::AsRawFd;
 use std::os::unix::fs::OpenOptionsExt;
@@ -148,42 +149,15 @@ impl Bell {
         if self.sleepers().load(Ordering::SeqCst) == 0 {
             return;
         }
-        // SAFETY: FUTEX_WAKE on a word of a live shared mapping; it only wakes waiters.
-        unsafe {
-            libc::syscall(
-                libc::SYS_futex,
-                self.base as *const u32,
-                libc::FUTEX_WAKE,
-                i32::MAX,
-                std::ptr::null::<libc::timespec>(),
-                std::ptr::null::<u32>(),
-                0u32,
-            );
-        }
+        futex::wake(self.counter(), i32::MAX, Sharing::Processes);
     }
 
     /// Sleeps until the bell rings after `seen` was read (at once if it has already), a signal,
     /// or `timeout`. Returns whether it rang.
     pub fn wait(&self, seen: u32, timeout: Duration) -> bool {
-        let timeout = libc::timespec {
-            tv_sec: timeout.as_secs() as libc::time_t,
-            tv_nsec: timeout.subsec_nanos() as libc::c_long,
-        };
         self.sleepers().fetch_add(1, Ordering::SeqCst);
         if self.counter().load(Ordering::SeqCst) == seen {
-            // SAFETY: FUTEX_WAIT on a word of a live shared mapping, with a relative timeout; it
-            // returns at once when the word is no longer `seen`.
-            unsafe {
-                libc::syscall(
-                    libc::SYS_futex,
-                    self.base as *const u32,
-                    libc::FUTEX_WAIT,
-                    seen,
-                    &timeout as *const libc::timespec,
-                    std::ptr::null::<u32>(),
-                    0u32,
-                );
-            }
+            futex::wait(self.counter(), seen, Some(timeout), Sharing::Processes);
         }
         self.sleepers().fetch_sub(1, Ordering::SeqCst);
         self.counter().load(Ordering::SeqCst) != seen

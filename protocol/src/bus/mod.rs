@@ -16,8 +16,10 @@
 
 mod bell;
 mod domain;
+mod futex;
 mod participant;
 mod payload;
+mod ringer;
 mod services;
 
 pub use bell::{Bell, BellError, BellName};
@@ -27,6 +29,7 @@ pub use payload::{
     Answer, AnswerKind, Header, PROTOCOL_VERSION, Received, Rejected, StateEnvelope, TickFlag,
     TickMessage, TopologyMessage,
 };
+pub use ringer::{Ringer, RingerError};
 pub use services::{
     AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError, ListedNode,
     NodeLiveness, ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber,
