@@ -13,9 +13,13 @@
 //!   tracking error over 4 s after a 1 s settle (rad).
 //!
 //! The error of a figure is its distance from the reference's. [`AccuracyReport::budget`] holds
-//! the errors of [`WorldConfig::default`] at the time the budget was set: a configuration is
-//! accepted when none of its errors exceeds its budget (with a floor, [`ERROR_FLOOR`], below which
-//! differences are noise of the f32 solver rather than accuracy).
+//! the errors of today's configuration (the first measured) and of its [`twins`]: today's
+//! physics with the friction or gravity 0.1 % off, changes no experiment could tell apart. Most
+//! 20 s displacements are chaotic, and a twin lands as far from the reference as a different
+//! solver does, so today's error of such a figure is a spread, not one number; the budget of a
+//! figure is the largest error of today and its twins. A configuration is accepted when none of
+//! its errors exceeds its budget (with a floor, [`ERROR_FLOOR`], below which differences are
+//! noise of the f32 solver rather than accuracy).
 
 use in_process::{SimConfig, Simulation};
 use physics_server::{BuildError, RobotWorld, WorldConfig};
@@ -45,6 +49,29 @@ pub fn reference() -> WorldConfig {
         solver_sweeps: 8,
         ..WorldConfig::default()
     }
+}
+
+/// Today's physics nudged by 0.1 % where nobody knows it better: the friction coefficient and
+/// gravity, each up and down. Their errors, with today's, are the budget's spread.
+pub fn twins(today: &WorldConfig) -> Vec<(String, WorldConfig)> {
+    let mut twins = Vec::new();
+    for (sign, factor) in [("+", 1.001), ("-", 0.999)] {
+        twins.push((
+            format!("mu{sign}0.1%"),
+            WorldConfig {
+                friction: today.friction * factor,
+                ..*today
+            },
+        ));
+        twins.push((
+            format!("g{sign}0.1%"),
+            WorldConfig {
+                gravity: today.gravity * factor,
+                ..*today
+            },
+        ));
+    }
+    twins
 }
 
 /// One gait whose displacement is measured.
@@ -259,6 +286,8 @@ pub struct AccuracyReport {
     pub reference: Figures,
     /// Each configuration under test: its name, figures and errors.
     pub candidates: Vec<(String, WorldConfig, Figures, Vec<f64>)>,
+    /// The first candidate's [`twins`]: their names and errors.
+    pub twins: Vec<(String, Vec<f64>)>,
 }
 
 impl AccuracyReport {
@@ -278,11 +307,31 @@ impl AccuracyReport {
         floors
     }
 
-    /// The budget: the first candidate's errors (today's configuration), each at least its floor.
+    /// The largest error of the first candidate's twins, per figure (empty without twins).
+    pub fn twin_spread(&self) -> Vec<f64> {
+        let mut spread: Vec<f64> = Vec::new();
+        for (_, errors) in &self.twins {
+            spread.resize(errors.len(), 0.0);
+            for (s, e) in spread.iter_mut().zip(errors) {
+                *s = s.max(*e);
+            }
+        }
+        spread
+    }
+
+    /// The budget: per figure the largest error of the first candidate (today's configuration)
+    /// and its twins, at least the figure's floor.
     pub fn budget(&self) -> Vec<f64> {
+        let spread = self.twin_spread();
         self.candidates
             .first()
-            .map(|(_, _, _, e)| e.iter().zip(self.floors()).map(|(e, f)| e.max(f)).collect())
+            .map(|(_, _, _, e)| {
+                e.iter()
+                    .zip(self.floors())
+                    .enumerate()
+                    .map(|(i, (e, f))| e.max(f).max(spread.get(i).copied().unwrap_or(0.0)))
+                    .collect()
+            })
             .unwrap_or_default()
     }
 
@@ -296,7 +345,8 @@ impl AccuracyReport {
 }
 
 /// Measures the reference and every `(name, config)` over `seconds` of every gait
-/// ([`DISPLACEMENT_TIME`] for the harness); the first of `candidates` sets the budget.
+/// ([`DISPLACEMENT_TIME`] for the harness); the first of `candidates` and its [`twins`] set the
+/// budget.
 pub fn measure(
     robots: &Path,
     candidates: &[(String, WorldConfig)],
@@ -317,10 +367,20 @@ pub fn measure(
         let errors = figures.errors(&reference);
         measured.push((name.clone(), *config, figures, errors));
     }
+    let mut twin_errors = Vec::new();
+    if let Some((today_name, today, ..)) = measured.first() {
+        for (name, config) in twins(today) {
+            let name = format!("{today_name} {name}");
+            progress(&name);
+            let figures = Figures::measure(&gaits, &setpoints, &config)?;
+            twin_errors.push((name, figures.errors(&reference)));
+        }
+    }
     Ok(AccuracyReport {
         gaits: gaits.into_iter().map(|g| g.name).collect(),
         reference,
         candidates: measured,
+        twins: twin_errors,
     })
 }
 
@@ -341,25 +401,37 @@ impl std::fmt::Display for AccuracyReport {
         let budget = self.budget();
         writeln!(
             f,
-            "accuracy against the reference (8 sweeps, 0.125 ms substeps); budget = the first \
-             configuration's errors, floors {:?}",
+            "accuracy against the reference (8 sweeps, 0.125 ms substeps); budget = the largest \
+             error of the first configuration and its {} twins ({}), floors {:?}",
+            self.twins.len(),
+            self.twins
+                .iter()
+                .map(|(n, _)| n.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
             ERROR_FLOOR
         )?;
-        write!(f, "{:<28}{:>12}", "figure", "reference")?;
+        write!(
+            f,
+            "{:<28}{:>12}{:>16}",
+            "figure", "reference", "twins, largest"
+        )?;
         for (name, ..) in &self.candidates {
             write!(f, "{name:>16}")?;
         }
         writeln!(f, "{:>12}", "budget")?;
         let reference_values = reference_values(&self.reference);
+        let spread = self.twin_spread();
         for (row, name) in names.iter().enumerate() {
             write!(f, "{name:<28}{:>12.4}", reference_values[row])?;
+            write!(f, "{:>16.3e}", spread.get(row).copied().unwrap_or(f64::NAN))?;
             for (_, _, _, errors) in &self.candidates {
                 let mark = if errors[row] <= budget[row] { ' ' } else { '!' };
                 write!(f, "{:>15.3e}{mark}", errors[row])?;
             }
             writeln!(f, "{:>12.3e}", budget[row])?;
         }
-        write!(f, "{:<40}", "total displacement error (m)")?;
+        write!(f, "{:<56}", "total displacement error (m)")?;
         for (_, _, _, errors) in &self.candidates {
             write!(
                 f,
@@ -368,13 +440,13 @@ impl std::fmt::Display for AccuracyReport {
             )?;
         }
         writeln!(f)?;
-        write!(f, "{:<40}", "replay wall time / first")?;
+        write!(f, "{:<56}", "replay wall time / first")?;
         let first = self.candidates.first().map_or(1.0, |c| c.2.wall);
         for (_, _, figures, _) in &self.candidates {
             write!(f, "{:>16.3}", figures.wall / first)?;
         }
         writeln!(f)?;
-        write!(f, "{:<40}", "within budget (no '!')")?;
+        write!(f, "{:<56}", "within budget (no '!')")?;
         for i in 0..self.candidates.len() {
             write!(
                 f,

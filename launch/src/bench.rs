@@ -11,11 +11,16 @@
 //! modules, with the run's memory ([`bench_chains`]).
 
 mod chain;
+mod processes;
 
 pub use chain::{ChainBenchError, ChainReport, ChainRow, bench_chains, chain_robot_toml};
 use in_process::{SimConfig, Simulation};
 use physics_server::telemetry::TelemetryWriter;
 use physics_server::{BuildError, RobotWorld};
+pub use processes::{
+    ProcessBenchError, ProcessBenchReport, ProcessBenchSeries, bench_processes,
+    bench_processes_paired,
+};
 use protocol::Robot;
 use protocol::units::TICK;
 use std::time::Instant;
@@ -104,18 +109,7 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
         }
         fixed = fixed.min(started.elapsed().as_secs_f64());
 
-        let mut world = RobotWorld::build(robot, &config.world)?;
-        let started = Instant::now();
-        for (k, targets) in setpoints.iter().enumerate() {
-            for (i, &t) in targets.iter().enumerate() {
-                let rate = setpoints
-                    .get(k + 1)
-                    .map_or(0.0, |next| (next[i] - t) / TICK);
-                world.set_setpoint(i, t, rate);
-            }
-            world.step_tick();
-        }
-        replay = replay.min(started.elapsed().as_secs_f64());
+        replay = replay.min(replay_setpoints(robot, &setpoints, &config.world)?);
     }
     Ok(BenchReport {
         seconds: simulated,
@@ -125,91 +119,82 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
     })
 }
 
-/// `yamor run` against `yamor sim` on the same scenario.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ProcessBenchReport {
-    /// Ticks run.
-    pub ticks: u64,
-    /// Modules, so processes = modules + 2.
-    pub modules: usize,
-    /// In-process sim, simulated seconds per wall second.
-    pub sim: f64,
-    /// Multi-process run's tick loop (startup excluded), simulated seconds per wall second.
-    pub run: f64,
-    /// Multi-process run from `yamor run` to its end, startup and cleanup included, s.
-    pub run_total_wall: f64,
-}
-
-impl ProcessBenchReport {
-    /// Extra wall time per tick of the multi-process run, us: the bus, the barrier and the
-    /// process switches.
-    pub fn bus_overhead_per_tick_us(&self) -> f64 {
-        let tick = |speed: f64| TICK / speed;
-        (tick(self.run) - tick(self.sim)) * 1e6
+/// Replays `setpoints` (per tick, every module's target angle, rad) on a new world of `robot`
+/// under `world`, the rate of each tick from the next tick's target; returns the wall seconds.
+fn replay_setpoints(
+    robot: &Robot,
+    setpoints: &[Vec<f64>],
+    world: &physics_server::WorldConfig,
+) -> Result<f64, BuildError> {
+    let mut world = RobotWorld::build(robot, world)?;
+    let started = Instant::now();
+    for (k, targets) in setpoints.iter().enumerate() {
+        for (i, &t) in targets.iter().enumerate() {
+            let rate = setpoints
+                .get(k + 1)
+                .map_or(0.0, |next| (next[i] - t) / TICK);
+            world.set_setpoint(i, t, rate);
+        }
+        world.step_tick();
     }
+    Ok(started.elapsed().as_secs_f64())
 }
 
-impl std::fmt::Display for ProcessBenchReport {
+/// `yamor bench --physics ...`: physics alone under other solver settings against today's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhysicsVsReport {
+    /// Simulated seconds of each replay.
+    pub seconds: f64,
+    /// Rounds: in each, today's replay and then every candidate's.
+    pub rounds: u32,
+    /// Per candidate: its name and its wall time over today's in each round.
+    pub ratios: Vec<(String, Vec<f64>)>,
+}
+
+impl std::fmt::Display for PhysicsVsReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(
-            f,
-            "yamor run ({} processes, lockstep) against yamor sim, {} ticks:",
-            self.modules + 2,
-            self.ticks
-        )?;
-        writeln!(f, "  yamor sim, simulated s per wall s   {:8.1}", self.sim)?;
-        writeln!(f, "  yamor run, simulated s per wall s   {:8.1}", self.run)?;
-        writeln!(
-            f,
-            "  ratio run / sim                     {:8.3}",
-            self.run / self.sim
-        )?;
-        writeln!(
-            f,
-            "  bus overhead per tick               {:8.1} us",
-            self.bus_overhead_per_tick_us()
-        )?;
         write!(
             f,
-            "  yamor run wall time, startup included {:6.2} s",
-            self.run_total_wall
-        )
+            "physics alone, the sim's setpoints replayed for {} s, {} rounds taking turns with \
+             today's: wall time / today's, median (min-max)",
+            self.seconds, self.rounds
+        )?;
+        for (name, ratios) in &self.ratios {
+            let (m, lo, hi) = processes::spread(ratios.clone());
+            write!(f, "\n  {name:<16}{m:8.3}  ({lo:.3}-{hi:.3})")?;
+        }
+        Ok(())
     }
 }
 
-/// The process benchmark could not run.
-#[derive(Debug, thiserror::Error)]
-pub enum ProcessBenchError {
-    /// The in-process run failed.
-    #[error("the in-process run: {0}")]
-    Sim(#[from] in_process::SimError),
-    /// The multi-process run failed.
-    #[error("the multi-process run: {0}")]
-    Run(#[from] crate::run::RunError),
-}
-
-/// Runs `scenario` once in process and once as processes, in a scratch folder.
-pub fn bench_processes(
-    scenario: &protocol::scenario::Scenario,
-    scenario_file: &std::path::Path,
-) -> Result<ProcessBenchReport, ProcessBenchError> {
-    let scratch = std::env::temp_dir().join(format!("yamor-bench-{}", crate::run::new_run_id()));
-    let hidden = indicatif::ProgressBar::hidden();
-    let result = (|| -> Result<ProcessBenchReport, ProcessBenchError> {
-        let sim = in_process::run_sim(scenario, None, &scratch.join("sim"), &hidden)?;
-        let started = Instant::now();
-        let run =
-            crate::run::run_processes(scenario, scenario_file, &scratch.join("run"), &hidden)?;
-        Ok(ProcessBenchReport {
-            ticks: sim.ticks,
-            modules: scenario.robot.len(),
-            sim: sim.speed_up,
-            run: run.summary.speed_up,
-            run_total_wall: started.elapsed().as_secs_f64(),
-        })
-    })();
-    let _ = std::fs::remove_dir_all(&scratch);
-    result
+/// Replays the in-process sim's setpoints of `robot` for `seconds` under today's physics and
+/// under each of `candidates`, in `repeat` rounds taking turns, so that a drift of the machine's
+/// speed falls on all alike.
+pub fn bench_physics_against(
+    robot: &Robot,
+    seconds: f64,
+    repeat: u32,
+    candidates: &[(String, physics_server::WorldConfig)],
+) -> Result<PhysicsVsReport, BuildError> {
+    let ticks = (seconds / TICK).round().max(1.0) as u64;
+    let config = SimConfig::default();
+    let mut sim = Simulation::new(robot.clone(), &config)?;
+    let setpoints: Vec<Vec<f64>> = (0..ticks).map(|_| sim.step().targets.clone()).collect();
+    let mut ratios: Vec<(String, Vec<f64>)> = candidates
+        .iter()
+        .map(|(n, _)| (n.clone(), Vec::new()))
+        .collect();
+    for _ in 0..repeat.max(1) {
+        let today = replay_setpoints(robot, &setpoints, &config.world)?;
+        for ((_, world), (_, r)) in candidates.iter().zip(&mut ratios) {
+            r.push(replay_setpoints(robot, &setpoints, world)? / today);
+        }
+    }
+    Ok(PhysicsVsReport {
+        seconds: ticks as f64 * TICK,
+        rounds: repeat.max(1),
+        ratios,
+    })
 }
 
 /// Online optimisation, in one process and as processes: wall seconds per simulated minute.

@@ -77,6 +77,7 @@ Example:
 Examples:
   yamor bench                                      physics alone against the in-process sim
   yamor bench --processes --optimize               also yamor run, and online optimisation
+  yamor bench --physics 1,10,6 --repeat 6          physics alone under other solver settings
   yamor bench --evolve scenarios/evolve-quick.toml genome evaluations per second")]
     Bench(BenchArgs),
     /// Co-evolve robots and their gaits with a genetic algorithm (in process, all cores).
@@ -429,10 +430,12 @@ pub struct BenchArgs {
     /// Simulated seconds per measurement.
     #[arg(long, default_value_t = 30.0)]
     pub seconds: f64,
-    /// Repetitions of each measurement; the best is reported.
+    /// Repetitions of each measurement: the best is reported, except for --processes, whose
+    /// sim/run pairs are reported as median and spread.
     #[arg(long, default_value_t = 3)]
     pub repeat: u32,
-    /// Also measure `yamor run` (one process per module) against `yamor sim`.
+    /// Also measure `yamor run` (one process per module) against `yamor sim`, in --repeat pairs
+    /// taking turns.
     #[arg(long)]
     pub processes: bool,
     /// Also measure online optimisation (random start): wall seconds per simulated minute, in
@@ -448,13 +451,10 @@ pub struct BenchArgs {
     /// 0.125 ms substeps), for today's physics and every --physics configuration.
     #[arg(long)]
     pub accuracy: bool,
-    /// With --accuracy: a configuration to measure beside the default, as
-    /// STEPS_PER_TICK,SUBSTEPS,SWEEPS (e.g. 1,10,6). Repeatable.
-    #[arg(
-        long = "physics",
-        value_name = "STEPS,SUBSTEPS,SWEEPS",
-        requires = "accuracy"
-    )]
+    /// A solver configuration to measure beside today's, as STEPS_PER_TICK,SUBSTEPS,SWEEPS[,w]
+    /// (e.g. 1,10,6). Repeatable. With --accuracy: its errors; without: the physics alone
+    /// replaying the sim's setpoints, its wall time over today's in --repeat rounds.
+    #[arg(long = "physics", value_name = "STEPS,SUBSTEPS,SWEEPS")]
     pub physics: Vec<String>,
     /// Measure `yamor run` against `yamor sim` on chains of these lengths instead (e.g.
     /// 4,8,16,32,64): wall times, the bus's cost per process per tick, and the run's memory (PSS

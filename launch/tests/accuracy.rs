@@ -73,3 +73,71 @@ fn a_bad_physics_argument_is_refused_with_the_reason() {
     let warm = parse_physics("1,5,2,w").expect("parses");
     assert!(warm.warmstart_joints && warm.steps_per_tick == 1 && warm.substeps == 5);
 }
+
+/// The twins are today's physics with one constant 0.1 % off: the friction or gravity, up and
+/// down, everything else equal.
+#[test]
+fn todays_twins_differ_from_today_in_one_constant_by_a_tenth_of_a_percent() {
+    let today = WorldConfig::default();
+    let twins = accuracy::twins(&today);
+    assert_eq!(twins.len(), 4);
+    for (name, twin) in &twins {
+        let (f, g) = (twin.friction / today.friction, twin.gravity / today.gravity);
+        let off = |r: f64| ((r - 1.0).abs() - 1e-3).abs() < 1e-12;
+        assert!(
+            (off(f) && g == 1.0) || (f == 1.0 && off(g)),
+            "{name}: friction x{f}, gravity x{g}"
+        );
+        let back = WorldConfig {
+            friction: today.friction,
+            gravity: today.gravity,
+            ..*twin
+        };
+        assert_eq!(back, today, "{name} changes only its constant");
+    }
+}
+
+/// The budget of a figure is the largest of today's error and its twins' errors, and never below
+/// the figure's floor; a candidate beyond it is out.
+#[test]
+fn the_budget_is_the_largest_error_of_today_and_its_twins_above_the_floor() {
+    let figures = accuracy::Figures {
+        displacements: vec![[0.0, 0.0]],
+        step_t90: 0.0,
+        step_overshoot: 0.0,
+        tracking_rms: 0.0,
+        wall: 1.0,
+    };
+    let today = WorldConfig::default();
+    // One gait, then the three servo figures.
+    let report = accuracy::AccuracyReport {
+        gaits: vec!["g".into()],
+        reference: figures.clone(),
+        candidates: vec![
+            (
+                "today".into(),
+                today,
+                figures.clone(),
+                vec![0.10, 0.0, 0.0, 5e-3],
+            ),
+            (
+                "a".into(),
+                today,
+                figures.clone(),
+                vec![0.25, 0.0, 0.0, 0.0],
+            ),
+            ("b".into(), today, figures, vec![0.35, 0.0, 0.0, 0.0]),
+        ],
+        twins: vec![
+            ("t1".into(), vec![0.30, 0.0, 0.0, 1e-3]),
+            ("t2".into(), vec![0.05, 0.0, 0.0, 2e-3]),
+        ],
+    };
+    let floors = report.floors();
+    assert_eq!(report.budget(), vec![0.30, floors[1], floors[2], 5e-3]);
+    assert!(
+        report.within_budget(1),
+        "0.25 m is within the twins' 0.30 m"
+    );
+    assert!(!report.within_budget(2), "0.35 m is beyond it");
+}

@@ -105,11 +105,21 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
         robot.name,
         robot.len()
     );
+    if !args.physics.is_empty() {
+        let candidates = args
+            .physics
+            .iter()
+            .map(|text| Ok((text.clone(), launch::accuracy::parse_physics(text)?)))
+            .collect::<Result<Vec<_>>>()?;
+        let report = bench::bench_physics_against(&robot, args.seconds, args.repeat, &candidates)?;
+        println!("{report}");
+        return Ok(());
+    }
     let report = bench::bench(&robot, args.seconds, args.repeat)?;
     println!("{report}");
     if args.processes {
         let scenario = Scenario::for_robot(robot.clone(), args.robot.clone(), args.seconds, 0)?;
-        let report = bench::bench_processes(&scenario, &args.robot)?;
+        let report = bench::bench_processes_paired(&scenario, &args.robot, args.repeat)?;
         println!("{report}");
     }
     if args.optimize {
@@ -134,16 +144,7 @@ fn accuracy(args: &BenchArgs) -> Result<()> {
         .map(std::path::Path::to_path_buf)
         .unwrap_or_default();
     let today = physics_server::WorldConfig::default();
-    // Today's physics with the friction 0.1 % higher: how far a trajectory drifts from a change
-    // that should not matter (the chaos floor of each figure).
-    let nudged = physics_server::WorldConfig {
-        friction: today.friction * 1.001,
-        ..today
-    };
-    let mut candidates = vec![
-        ("today".to_string(), today),
-        ("today mu+0.1%".to_string(), nudged),
-    ];
+    let mut candidates = vec![("today".to_string(), today)];
     for text in &args.physics {
         candidates.push((text.clone(), launch::accuracy::parse_physics(text)?));
     }
