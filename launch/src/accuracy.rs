@@ -117,19 +117,41 @@ pub fn gaits(robots: &Path) -> Result<Vec<Gait>, protocol::RobotError> {
 
 /// The setpoints (target angle, rad, and rate, rad/s) of every module for every tick of
 /// `seconds`, from the in-process sim with seed 0.
-fn record_setpoints(robot: &Robot, seconds: f64) -> Result<Vec<Vec<(f64, f64)>>, BuildError> {
+pub(crate) fn record_setpoints(
+    robot: &Robot,
+    seconds: f64,
+) -> Result<Vec<Vec<(f64, f64)>>, BuildError> {
     let ticks = (seconds / TICK).round().max(1.0) as usize;
     let mut sim = Simulation::new(robot.clone(), &SimConfig::default())?;
     let targets: Vec<Vec<f64>> = (0..=ticks).map(|_| sim.step().targets.clone()).collect();
-    Ok((0..ticks)
+    Ok(with_rates(&targets, ticks))
+}
+
+/// The first `ticks` ticks of `targets` (per tick, every module's target angle, rad) as
+/// setpoints: each tick's rate (rad/s) leads to the next tick's target, 0 after the last.
+pub(crate) fn with_rates(targets: &[Vec<f64>], ticks: usize) -> Vec<Vec<(f64, f64)>> {
+    (0..ticks.min(targets.len()))
         .map(|k| {
             targets[k]
                 .iter()
-                .zip(&targets[k + 1])
-                .map(|(&t, &next)| (t, (next - t) / TICK))
+                .enumerate()
+                .map(|(i, &t)| {
+                    let rate = targets.get(k + 1).map_or(0.0, |next| (next[i] - t) / TICK);
+                    (t, rate)
+                })
                 .collect()
         })
-        .collect())
+        .collect()
+}
+
+/// Steps `world` through `setpoints`, one tick each.
+pub(crate) fn replay(world: &mut RobotWorld, setpoints: &[Vec<(f64, f64)>]) {
+    for tick in setpoints {
+        for (i, &(target, rate)) in tick.iter().enumerate() {
+            world.set_setpoint(i, target, rate);
+        }
+        world.step_tick();
+    }
 }
 
 /// The root's ground-plane displacement (x, y), m, when `setpoints` are replayed under `config`.
@@ -140,12 +162,7 @@ fn displacement(
 ) -> Result<[f64; 2], BuildError> {
     let mut world = RobotWorld::build(robot, config)?;
     let start = world.root_pose().position;
-    for tick in setpoints {
-        for (i, &(target, rate)) in tick.iter().enumerate() {
-            world.set_setpoint(i, target, rate);
-        }
-        world.step_tick();
-    }
+    replay(&mut world, setpoints);
     let end = world.root_pose().position;
     Ok([end[0] - start[0], end[1] - start[1]])
 }
@@ -309,30 +326,22 @@ impl AccuracyReport {
 
     /// The largest error of the first candidate's twins, per figure (empty without twins).
     pub fn twin_spread(&self) -> Vec<f64> {
-        let mut spread: Vec<f64> = Vec::new();
-        for (_, errors) in &self.twins {
-            spread.resize(errors.len(), 0.0);
-            for (s, e) in spread.iter_mut().zip(errors) {
-                *s = s.max(*e);
-            }
-        }
-        spread
+        largest(self.twins.iter().map(|(_, e)| e.as_slice()))
     }
 
     /// The budget: per figure the largest error of the first candidate (today's configuration)
     /// and its twins, at least the figure's floor.
     pub fn budget(&self) -> Vec<f64> {
-        let spread = self.twin_spread();
-        self.candidates
-            .first()
-            .map(|(_, _, _, e)| {
-                e.iter()
-                    .zip(self.floors())
-                    .enumerate()
-                    .map(|(i, (e, f))| e.max(f).max(spread.get(i).copied().unwrap_or(0.0)))
-                    .collect()
-            })
-            .unwrap_or_default()
+        let Some((_, _, _, today)) = self.candidates.first() else {
+            return Vec::new();
+        };
+        let floors = self.floors();
+        let twins = self.twins.iter().map(|(_, e)| e.as_slice());
+        largest(
+            [today.as_slice(), floors.as_slice()]
+                .into_iter()
+                .chain(twins),
+        )
     }
 
     /// Whether candidate `i` keeps every error within the budget.
@@ -382,6 +391,20 @@ pub fn measure(
         candidates: measured,
         twins: twin_errors,
     })
+}
+
+/// Per figure the largest of `errors` (each one figure per entry); as long as the longest.
+fn largest<'a>(errors: impl Iterator<Item = &'a [f64]>) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for e in errors {
+        if out.len() < e.len() {
+            out.resize(e.len(), 0.0);
+        }
+        for (o, e) in out.iter_mut().zip(e) {
+            *o = o.max(*e);
+        }
+    }
+    out
 }
 
 /// Why the harness could not measure.

@@ -77,7 +77,7 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
     let repeat = repeat.max(1);
 
     // The full run, recording its setpoints for the replay.
-    let mut setpoints = Vec::with_capacity(ticks as usize);
+    let mut targets = Vec::with_capacity(ticks as usize);
     let mut full = f64::MAX;
     for r in 0..repeat {
         let mut sim = Simulation::new(robot.clone(), &config)?;
@@ -90,12 +90,13 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
                 let _ = w.write(row);
             }
             if r == 0 {
-                setpoints.push(row.targets.clone());
+                targets.push(row.targets.clone());
             }
         }
         full = full.min(started.elapsed().as_secs_f64());
     }
 
+    let setpoints = crate::accuracy::with_rates(&targets, targets.len());
     let mut fixed = f64::MAX;
     let mut replay = f64::MAX;
     for _ in 0..repeat {
@@ -119,24 +120,16 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
     })
 }
 
-/// Replays `setpoints` (per tick, every module's target angle, rad) on a new world of `robot`
-/// under `world`, the rate of each tick from the next tick's target; returns the wall seconds.
+/// Replays `setpoints` ([`crate::accuracy::with_rates`]) on a new world of `robot` under
+/// `world`; returns the wall seconds.
 fn replay_setpoints(
     robot: &Robot,
-    setpoints: &[Vec<f64>],
+    setpoints: &[Vec<(f64, f64)>],
     world: &physics_server::WorldConfig,
 ) -> Result<f64, BuildError> {
     let mut world = RobotWorld::build(robot, world)?;
     let started = Instant::now();
-    for (k, targets) in setpoints.iter().enumerate() {
-        for (i, &t) in targets.iter().enumerate() {
-            let rate = setpoints
-                .get(k + 1)
-                .map_or(0.0, |next| (next[i] - t) / TICK);
-            world.set_setpoint(i, t, rate);
-        }
-        world.step_tick();
-    }
+    crate::accuracy::replay(&mut world, setpoints);
     Ok(started.elapsed().as_secs_f64())
 }
 
@@ -176,22 +169,20 @@ pub fn bench_physics_against(
     repeat: u32,
     candidates: &[(String, physics_server::WorldConfig)],
 ) -> Result<PhysicsVsReport, BuildError> {
-    let ticks = (seconds / TICK).round().max(1.0) as u64;
-    let config = SimConfig::default();
-    let mut sim = Simulation::new(robot.clone(), &config)?;
-    let setpoints: Vec<Vec<f64>> = (0..ticks).map(|_| sim.step().targets.clone()).collect();
+    let setpoints = crate::accuracy::record_setpoints(robot, seconds)?;
+    let today_world = SimConfig::default().world;
     let mut ratios: Vec<(String, Vec<f64>)> = candidates
         .iter()
         .map(|(n, _)| (n.clone(), Vec::new()))
         .collect();
     for _ in 0..repeat.max(1) {
-        let today = replay_setpoints(robot, &setpoints, &config.world)?;
+        let today = replay_setpoints(robot, &setpoints, &today_world)?;
         for ((_, world), (_, r)) in candidates.iter().zip(&mut ratios) {
             r.push(replay_setpoints(robot, &setpoints, world)? / today);
         }
     }
     Ok(PhysicsVsReport {
-        seconds: ticks as f64 * TICK,
+        seconds: setpoints.len() as f64 * TICK,
         rounds: repeat.max(1),
         ratios,
     })
