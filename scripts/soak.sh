@@ -8,12 +8,21 @@
 #   scripts/soak.sh N [DURATION_S]     (builds the release binaries first)
 #
 # Exits non-zero when any run mismatched, was late or leaked. SOAK_SEED sets the first seed
-# (default: from the clock); SOAK_KEEP=1 keeps the run directories.
+# (default: from the clock); SOAK_KEEP=1 keeps the run directories; SOAK_ENGINE=mujoco soaks
+# the MuJoCo engine (fetched by scripts/fetch-mujoco.sh, built with --features mujoco) instead of
+# rapier.
 set -euo pipefail
 n=${1:?usage: scripts/soak.sh N [DURATION_S]}
 duration=${2:-20}
+engine=${SOAK_ENGINE:-rapier}
 root=$(cd "$(dirname "$0")/.." && pwd)
-cargo build --release --workspace --bins --manifest-path "$root/Cargo.toml" >&2
+features=()
+case "$engine" in
+  rapier) ;;
+  mujoco) "$root/scripts/fetch-mujoco.sh"; features=(--features mujoco) ;;
+  *) echo "SOAK_ENGINE: $engine is not an engine (rapier, mujoco)" >&2; exit 2 ;;
+esac
+cargo build --release --workspace --bins "${features[@]}" --manifest-path "$root/Cargo.toml" >&2
 yamor="$root/target/release/yamor"
 work=$(mktemp -d "${TMPDIR:-/tmp}/yamor-soak.XXXXXX")
 export YAMOR_RUNS_DIR="$work/registry"
@@ -44,6 +53,8 @@ for ((i = 0; i < n; i++)); do
 robot = "$root/robots/eleven.toml"
 duration = $duration.0
 seed = $seed
+[world]
+engine = "$engine"
 [faults]
 kill_master = [$masters]
 [faults.chaos]
@@ -51,7 +62,7 @@ every = $every.0
 restart = $back
 seed = $seed
 TOML
-  echo "run $((i + 1))/$n: seed $seed, chaos every $every s, back after $back s, master deaths [$masters]"
+  echo "run $((i + 1))/$n ($engine): seed $seed, chaos every $every s, back after $back s, master deaths [$masters]"
   one="$work/sim-$seed" many="$work/run-$seed"
   if ! "$yamor" check "$scenario" >/dev/null 2>"$work/check.err"; then
     echo "  refused: $(tail -1 "$work/check.err")"; continue

@@ -33,17 +33,24 @@ need_slurm() {
     trap 'scripts/slurm-local.sh stop >/dev/null 2>&1 || true' EXIT
 }
 
+# The MuJoCo engine's library (the `mujoco` feature; both engines are built and tested): fetched
+# into third_party/mujoco/ from the mujoco==3.17.0 wheel with pip, if it is not there yet.
+need_mujoco() {
+    scripts/fetch-mujoco.sh
+}
+
 # One build of everything the tests need (dependencies at opt-level 3, see Cargo.toml); the
 # cross-process tests use its binaries in target/debug.
 build() {
-    cargo build --workspace --all-targets --locked
+    cargo build --workspace --all-targets --locked --features mujoco
 }
 
 run_tests() {
-    cargo test --workspace --locked "$@"
+    cargo test --workspace --locked --features mujoco "$@"
 }
 
 need_chromium
 need_slurm
+need_mujoco
 build
 run_tests "$@"

@@ -98,11 +98,12 @@ Example (the paper's Fig. 7):
 Example:
   yamor view runs/quickstart     then open runs/quickstart/view.html (view.html#t=8: paused at 8 s)")]
     View(ViewArgs),
-    /// Export a run for other tools: an MCAP file (run.mcap) with telemetry, evaluations, faults
-    /// and the robot as a 3-D scene.
+    /// Export for other tools: a run as an MCAP file (run.mcap) with telemetry, evaluations,
+    /// faults and the robot as a 3-D scene; or a robot as MJCF, MuJoCo's model format.
     #[command(after_help = "\
-Example:
-  yamor export runs/quickstart --mcap    runs/quickstart/run.mcap, for Foxglove and MCAP tools")]
+Examples:
+  yamor export runs/quickstart --mcap    runs/quickstart/run.mcap, for Foxglove and MCAP tools
+  yamor export robots/eleven.toml --mjcf    eleven.xml, for MuJoCo's viewer (python -m mujoco.viewer)")]
     Export(ExportArgs),
     /// Experiments over many in-process runs.
     #[command(
@@ -251,12 +252,17 @@ pub struct ViewArgs {
 /// `yamor export`.
 #[derive(Debug, Args)]
 pub struct ExportArgs {
-    /// The run directory.
-    pub run_dir: PathBuf,
-    /// Write an MCAP file (the only format so far).
-    #[arg(long, required = true)]
+    /// The run directory (--mcap), or a robot or scenario file (--mjcf).
+    pub input: PathBuf,
+    /// Write a run as an MCAP file.
+    #[arg(long, required_unless_present = "mjcf", conflicts_with = "mjcf")]
     pub mcap: bool,
-    /// The file to write (default: RUN_DIR/run.mcap).
+    /// Write the assembled robot in its initial pose on the scenario's ground as MJCF: bodies,
+    /// hinges, the servos as actuators, friction, gravity, the 2 ms step of the MuJoCo engine.
+    #[arg(long)]
+    pub mjcf: bool,
+    /// The file to write (default: RUN_DIR/run.mcap; for --mjcf the input's name with .xml, in
+    /// the current directory).
     #[arg(long)]
     pub out: Option<PathBuf>,
 }

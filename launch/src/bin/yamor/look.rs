@@ -60,16 +60,52 @@ pub(crate) fn view(args: ViewArgs) -> Result<()> {
 }
 
 pub(crate) fn export(args: ExportArgs) -> Result<()> {
-    if !args.mcap {
-        bail!("say which format: --mcap");
+    if args.mjcf {
+        return export_mjcf(&args);
     }
-    let (path, counts) = yamor_viewer::write_mcap(&args.run_dir, args.out.as_deref())
-        .with_context(|| format!("yamor export {}", args.run_dir.display()))?;
+    if !args.mcap {
+        bail!("say which format: --mcap or --mjcf");
+    }
+    let (path, counts) = yamor_viewer::write_mcap(&args.input, args.out.as_deref())
+        .with_context(|| format!("yamor export {}", args.input.display()))?;
     let topics: Vec<String> = counts
         .messages
         .iter()
         .map(|(topic, n)| format!("{topic} {n}"))
         .collect();
     println!("{}: {}", path.display(), topics.join(", "));
+    Ok(())
+}
+
+/// `yamor export ROBOT.toml|SCENARIO.toml --mjcf`: the robot on the scenario's ground (a robot
+/// file: today's world) as MJCF.
+fn export_mjcf(args: &ExportArgs) -> Result<()> {
+    let file = &args.input;
+    let scenario = launch::input::load(file, launch::input::Overrides::default())
+        .with_context(|| format!("yamor export {}", file.display()))?;
+    let config = physics_server::WorldConfig::from_section(&scenario.world());
+    let model = physics_server::mjcf::export(&scenario.robot, &config).with_context(|| {
+        format!(
+            "yamor export {}: the robot cannot be assembled",
+            file.display()
+        )
+    })?;
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None => {
+            let stem = file.file_stem().unwrap_or(file.as_os_str());
+            std::path::PathBuf::from(stem).with_extension("xml")
+        }
+    };
+    std::fs::write(&out, &model.xml).with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "{}: {} bodies, {} hinges, {} actuators, {:.3} kg (open it with python -m mujoco.viewer --mjcf {})",
+        out.display(),
+        model.bodies,
+        model.hinges,
+        model.actuators,
+        model.mass,
+        out.display()
+    );
     Ok(())
 }
