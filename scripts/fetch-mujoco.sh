@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Fetches MuJoCo 3.17.0's shared library for the `mujoco` cargo feature (the MuJoCo engine,
 # docs/model.md): pip downloads the `mujoco==3.17.0` wheel (which ships the library) and this
-# unpacks `libmujoco.so.3.17.0` into third_party/mujoco/ (ignored by git), with the
-# `libmujoco.so` link the build looks for. Does nothing when the library is there already.
+# unpacks `libmujoco.so.3.17.0` into third_party/mujoco/ (ignored by git), beside the tracked
+# `libmujoco.so`, a linker script that leads the linker to it. Does nothing when the library is
+# there already.
 #
 #   scripts/fetch-mujoco.sh
 #
@@ -13,7 +14,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 version=3.17.0
 dir="$root/third_party/mujoco"
 lib="libmujoco.so.$version"
-if [ -f "$dir/$lib" ] && [ -L "$dir/libmujoco.so" ]; then
+if [ -f "$dir/$lib" ]; then
     exit 0
 fi
 python=${PYTHON:-python3}
@@ -36,5 +37,4 @@ PY
 mkdir -p "$dir"
 mv "$work/mujoco/$lib" "$dir/$lib.partial"
 mv "$dir/$lib.partial" "$dir/$lib"
-ln -sfn "$lib" "$dir/libmujoco.so"
 echo "scripts/fetch-mujoco.sh: $dir/$lib" >&2
