@@ -16,6 +16,10 @@ pub(crate) struct ServoState {
     pub locked: Option<f64>,
 }
 
+/// An engine of any kind.
+#[allow(dead_code)]
+pub(crate) type AnyEngine = Box<dyn Engine + Send>;
+
 /// One physics engine holding one assembled robot on its ground.
 #[allow(dead_code)]
 pub(crate) trait Engine {

@@ -10,10 +10,15 @@
 //!
 //! A limp servo is the same actuator with no gain and no bias (the back-EMF damping stays); a
 //! locked joint (a failed module set rigid) a stiff, unlimited position actuator at the locked
-//! angle, the rapier engine's lock (`crate::servo::LOCK_STIFFNESS`, `LOCK_DAMPING`).
+//! angle, with the rapier engine's lock constants.
 
 use crate::config::ServoConfig;
-use crate::servo::{LOCK_DAMPING, LOCK_STIFFNESS};
+
+/// Stiffness of a locked joint, N m/rad (the rapier engine's): 1 N m, more than a servo can give,
+/// moves it 2.5 mrad.
+const LOCK_STIFFNESS: f64 = 400.0;
+/// Damping of a locked joint, N m s/rad (the rapier engine's).
+const LOCK_DAMPING: f64 = 4.0;
 
 /// Which law a hinge's actuator applies.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,9 +60,9 @@ pub(super) fn actuator(mode: Mode, servo: &ServoConfig) -> Actuator {
             force_limit: servo.max_torque,
         },
         Mode::Locked => Actuator {
-            gain: f64::from(LOCK_STIFFNESS),
-            bias_angle: -f64::from(LOCK_STIFFNESS),
-            bias_rate: -f64::from(LOCK_DAMPING),
+            gain: LOCK_STIFFNESS,
+            bias_angle: -LOCK_STIFFNESS,
+            bias_rate: -LOCK_DAMPING,
             force_limit: UNLIMITED,
         },
     }

@@ -9,7 +9,7 @@ mod drive;
 #[cfg(test)]
 mod tests;
 
-use super::{Engine, ServoState};
+use super::{AnyEngine, Engine, ServoState};
 use crate::config::WorldConfig;
 use crate::error::BuildError;
 use crate::layout::Layout;
@@ -54,61 +54,69 @@ pub(crate) struct MujocoEngine {
 }
 
 /// Builds the MuJoCo engine on `layout`.
-pub(crate) fn build(layout: &Layout, config: &WorldConfig) -> Result<MujocoEngine, BuildError> {
-    route_messages();
-    let names: Vec<String> = (0..layout.module_frames.len())
-        .map(|i| format!("m{i}"))
-        .collect();
-    let xml = mjcf::write(layout, config, "yamor", &names);
-    let model = MjModel::from_xml_string(&xml).map_err(|e| BuildError::Config {
-        field: "engine",
-        reason: format!("MuJoCo refused the model: {e}"),
-    })?;
-    let find = |kind: MjtObjBase, name: &str| {
-        model
-            .name_to_id(kind, name)
-            .ok_or_else(|| BuildError::Config {
-                field: "engine",
-                reason: format!("the MuJoCo model has no {name}"),
-            })
-    };
-    let root = find(MjtObjBase::mjOBJ_BODY, &mjcf::body_name(&names, 0))?;
-    let mut hinges = Vec::with_capacity(names.len());
-    for (i, name) in names.iter().enumerate() {
-        let joint = find(MjtObjBase::mjOBJ_JOINT, name)?;
-        let carrier_rb = layout.body_of[i];
-        hinges.push(Hinge {
-            qpos: model.jnt_qposadr()[joint] as usize,
-            dof: model.jnt_dofadr()[joint] as usize,
-            actuator: find(MjtObjBase::mjOBJ_ACTUATOR, name)?,
-            mode: Mode::Servo,
-            carrier: find(MjtObjBase::mjOBJ_BODY, &mjcf::body_name(&names, carrier_rb))?,
-            frame_in_carrier: layout.rigid_bodies[carrier_rb].inverse() * layout.module_frames[i],
-        });
+pub(crate) fn build(layout: &Layout, config: &WorldConfig) -> Result<AnyEngine, BuildError> {
+    Ok(Box::new(MujocoEngine::build(layout, config)?))
+}
+
+impl MujocoEngine {
+    /// Compiles the MJCF of `layout` under `config` and finds every hinge, actuator and box.
+    fn build(layout: &Layout, config: &WorldConfig) -> Result<MujocoEngine, BuildError> {
+        route_messages();
+        let names: Vec<String> = (0..layout.module_frames.len())
+            .map(|i| format!("m{i}"))
+            .collect();
+        let xml = mjcf::write(layout, config, "yamor", &names);
+        let model = MjModel::from_xml_string(&xml).map_err(|e| BuildError::Config {
+            field: "engine",
+            reason: format!("MuJoCo refused the model: {e}"),
+        })?;
+        let find = |kind: MjtObjBase, name: &str| {
+            model
+                .name_to_id(kind, name)
+                .ok_or_else(|| BuildError::Config {
+                    field: "engine",
+                    reason: format!("the MuJoCo model has no {name}"),
+                })
+        };
+        let root = find(MjtObjBase::mjOBJ_BODY, &mjcf::body_name(&names, 0))?;
+        let mut hinges = Vec::with_capacity(names.len());
+        for (i, name) in names.iter().enumerate() {
+            let joint = find(MjtObjBase::mjOBJ_JOINT, name)?;
+            let carrier_rb = layout.body_of[i];
+            hinges.push(Hinge {
+                qpos: model.jnt_qposadr()[joint] as usize,
+                dof: model.jnt_dofadr()[joint] as usize,
+                actuator: find(MjtObjBase::mjOBJ_ACTUATOR, name)?,
+                mode: Mode::Servo,
+                carrier: find(MjtObjBase::mjOBJ_BODY, &mjcf::body_name(&names, carrier_rb))?,
+                frame_in_carrier: layout.rigid_bodies[carrier_rb].inverse()
+                    * layout.module_frames[i],
+            });
+        }
+        let mut boxes = Vec::with_capacity(layout.parts.len());
+        for part in &layout.parts {
+            let geom = find(
+                MjtObjBase::mjOBJ_GEOM,
+                &mjcf::geom_name(&names, part.module, part.part),
+            )?;
+            let body = model.geom_bodyid()[geom] as usize;
+            let h = part.half_extents;
+            boxes.push(Box_ {
+                geom,
+                body,
+                half: [h.x, h.y, h.z],
+            });
+        }
+        let mut data = MjData::new(Box::new(model));
+        data.forward();
+        Ok(MujocoEngine {
+            data,
+            steps_per_tick: mjcf::steps_per_tick(config.tick),
+            root,
+            hinges,
+            boxes,
+        })
     }
-    let mut boxes = Vec::with_capacity(layout.parts.len());
-    for part in &layout.parts {
-        let geom = find(
-            MjtObjBase::mjOBJ_GEOM,
-            &mjcf::geom_name(&names, part.module, part.part),
-        )?;
-        let body = model.geom_bodyid()[geom] as usize;
-        let h = part.half_extents;
-        boxes.push(Box_ {
-            geom,
-            body,
-            half: [h.x, h.y, h.z],
-        });
-    }
-    let mut data = MjData::new(Box::new(model));
-    data.forward();
-    Ok(MujocoEngine {
-        data,
-        steps_per_tick: mjcf::steps_per_tick(config.tick),
-        root,
-        hinges,
-        boxes,
-    })
 }
 
 /// Sends MuJoCo's warnings to the log (once per process, before the first model), instead of

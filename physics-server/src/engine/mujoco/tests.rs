@@ -17,7 +17,7 @@ fn engine(robot: &Robot, config: &WorldConfig) -> MujocoEngine {
     if config.ground {
         place(&mut l, &config.terrain.relief, config.start);
     }
-    build(&l, config).expect("MuJoCo builds it")
+    MujocoEngine::build(&l, config).expect("MuJoCo builds it")
 }
 
 fn holding(target: f64, rate: f64) -> ServoState {
