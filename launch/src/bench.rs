@@ -28,6 +28,8 @@ use std::time::Instant;
 /// Simulated seconds per wall-clock second of each measurement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BenchReport {
+    /// The engine measured.
+    pub engine: physics_server::EngineKind,
     /// Simulated seconds measured.
     pub seconds: f64,
     /// Physics alone, fixed setpoints.
@@ -42,8 +44,8 @@ impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "simulated seconds per wall second, {} s simulated:",
-            self.seconds
+            "{}: simulated seconds per wall second, {} s simulated:",
+            self.engine, self.seconds
         )?;
         writeln!(
             f,
@@ -69,10 +71,18 @@ impl std::fmt::Display for BenchReport {
     }
 }
 
-/// Measures `robot` over `seconds` of simulated time, best of `repeat`.
-pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, BuildError> {
+/// Measures `robot` in `world` over `seconds` of simulated time, best of `repeat`.
+pub fn bench(
+    robot: &Robot,
+    world: &physics_server::WorldConfig,
+    seconds: f64,
+    repeat: u32,
+) -> Result<BenchReport, BuildError> {
     let ticks = (seconds / TICK).round().max(1.0) as u64;
-    let config = SimConfig::default();
+    let config = SimConfig {
+        world: *world,
+        ..SimConfig::default()
+    };
     let simulated = ticks as f64 * TICK;
     let repeat = repeat.max(1);
 
@@ -113,6 +123,7 @@ pub fn bench(robot: &Robot, seconds: f64, repeat: u32) -> Result<BenchReport, Bu
         replay = replay.min(replay_setpoints(robot, &setpoints, &config.world)?);
     }
     Ok(BenchReport {
+        engine: world.engine,
         seconds: simulated,
         physics_fixed: simulated / fixed,
         physics_replay: simulated / replay,

@@ -183,6 +183,15 @@ impl ExecutorArgs {
     }
 }
 
+/// The physics engine of a command that takes a scenario (docs/model.md, "The engines").
+#[derive(Debug, Clone, Copy, Default, Args)]
+pub struct EngineArgs {
+    /// The physics engine, over the file's `[world] engine`: rapier (the default) or mujoco (a
+    /// binary built with --features mujoco).
+    #[arg(long, value_name = "rapier|mujoco")]
+    pub engine: Option<physics_server::EngineKind>,
+}
+
 /// `yamor evolve`.
 #[derive(Debug, Args)]
 pub struct EvolveArgs {
@@ -200,6 +209,8 @@ pub struct EvolveArgs {
     /// Stop after this many generations (resume later with --resume).
     #[arg(long)]
     pub stop_after: Option<usize>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
     #[command(flatten)]
     pub executor: ExecutorArgs,
 }
@@ -319,6 +330,8 @@ pub struct SensitivityArgs {
     #[arg(long)]
     pub jobs: Option<usize>,
     #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
     pub executor: ExecutorArgs,
 }
 
@@ -348,6 +361,8 @@ pub struct Table2Args {
     #[arg(long)]
     pub jobs: Option<usize>,
     #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
     pub executor: ExecutorArgs,
 }
 
@@ -365,6 +380,8 @@ pub struct LinkSweepArgs {
     /// Simulations run in parallel; default the number of cores.
     #[arg(long)]
     pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
     #[command(flatten)]
     pub executor: ExecutorArgs,
 }
@@ -402,6 +419,8 @@ pub struct ScenarioArgs {
     /// Run directory to write; default runs/<robot>-seed<N>-<unix time>.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
 }
 
 /// `yamor kill` and `yamor restart`.
@@ -461,6 +480,9 @@ pub struct BenchArgs {
     /// of its processes, files in /dev/shm). --seconds sets the simulated time of each run.
     #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
     pub chain: Vec<usize>,
+    /// Measure this engine only (default: every engine built in, side by side).
+    #[arg(long, value_name = "rapier|mujoco")]
+    pub engine: Option<physics_server::EngineKind>,
 }
 
 #[cfg(test)]

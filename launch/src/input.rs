@@ -15,6 +15,11 @@ pub enum InputError {
     Scenario(#[from] ScenarioError),
     #[error("--duration: {0} s is not a duration in (0, {max}]", max = protocol::scenario::MAX_DURATION)]
     Duration(f64),
+    #[error("{file}: {error}", file = file.display())]
+    Engine {
+        file: std::path::PathBuf,
+        error: Box<physics_server::BuildError>,
+    },
     #[error("{file}: the robot cannot be assembled: {error}", file = file.display())]
     Assembly {
         file: std::path::PathBuf,
@@ -28,17 +33,19 @@ pub enum InputError {
 }
 
 /// Every check a run makes before it starts, beyond the file's own validation: the physics
-/// server's (the robot can be assembled without overlapping parts, in the world every runner
-/// uses) and the master's (its optimiser can be set up). `yamor check` runs them too, so a file
+/// server's (its engine is built in, the robot can be assembled without overlapping parts) and the master's (its optimiser can be set up). `yamor check` runs them too, so a file
 /// it accepts is one `yamor sim` and `yamor run` accept.
 pub fn preflight(scenario: &Scenario, file: &Path) -> Result<(), InputError> {
-    physics_server::RobotWorld::check_assembly(
-        &scenario.robot,
-        &physics_server::WorldConfig::default(),
-    )
-    .map_err(|error| InputError::Assembly {
+    let world = physics_server::WorldConfig::from_section(&scenario.world());
+    physics_server::check_built_in(world.engine).map_err(|error| InputError::Engine {
         file: file.to_path_buf(),
         error: Box::new(error),
+    })?;
+    physics_server::RobotWorld::check_assembly(&scenario.robot, &world).map_err(|error| {
+        InputError::Assembly {
+            file: file.to_path_buf(),
+            error: Box::new(error),
+        }
     })?;
     master_node::setup::master_for(scenario).map_err(|error| InputError::Master {
         file: file.to_path_buf(),
@@ -65,6 +72,8 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Run in real time.
     pub realtime: bool,
+    /// The physics engine (`[world] engine`).
+    pub engine: Option<physics_server::EngineKind>,
 }
 
 /// Loads a scenario, or a robot file as a scenario (20 s, seed 0 unless overridden).
@@ -104,6 +113,9 @@ pub fn load(path: &Path, overrides: Overrides) -> Result<Scenario, InputError> {
     }
     if overrides.realtime {
         file.clock = ClockMode::Realtime;
+    }
+    if let Some(engine) = overrides.engine {
+        file.world.get_or_insert_default().engine = Some(engine);
     }
     if file != scenario.file {
         scenario = Scenario::new(file, scenario.robot_path, scenario.robot, path)?;

@@ -365,6 +365,7 @@ fn killed_and_resumed(executor: &str) -> (PathBuf, tempfile::TempDir) {
     let reference = dir.path().join("reference");
     launch::experiment::link_sweep(
         &file,
+        None,
         &reference,
         &Executor::local(2),
         false,
@@ -412,7 +413,7 @@ fn a_task_that_always_dies_is_submitted_again_then_the_driver_fails_naming_it() 
     });
     let (o, f) = (out.clone(), file.clone());
     let e = bounded(move || {
-        launch::experiment::link_sweep(&f, &o, &executor, false, &ProgressBar::hidden())
+        launch::experiment::link_sweep(&f, None, &o, &executor, false, &ProgressBar::hidden())
             .map(|_| ())
             .map_err(|e| e.to_string())
     })

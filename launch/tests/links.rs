@@ -226,6 +226,7 @@ fn a_tiny_sweep_writes_its_csv_report_and_plots() {
     let file = repo().join("experiments/tiny-sweep.toml");
     let results = launch::experiment::link_sweep(
         &file,
+        None,
         out.path(),
         &launch::executor::Executor::local(2),
         false,

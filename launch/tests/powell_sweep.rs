@@ -22,6 +22,7 @@ fn a_tiny_powell_sweep_writes_the_phases_chosen_and_their_figures_against_the_ru
     let dir = out.path().join("sweep");
     launch::experiment::link_sweep(
         &file,
+        None,
         &dir,
         &launch::executor::Executor::local(2),
         false,

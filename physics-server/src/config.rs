@@ -61,6 +61,10 @@ impl Default for ServoConfig {
 /// Everything [`crate::RobotWorld::build`] needs besides the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldConfig {
+    /// The physics engine that steps the world (`[world] engine`, default rapier: every result
+    /// so far is rapier's). The numerical fields below (`steps_per_tick`, `substeps`,
+    /// `solver_sweeps`, `warmstart_joints`, `coulomb_friction`, `ground_contact_hz`) are rapier's.
+    pub engine: protocol::scenario::EngineKind,
     /// Length of one tick, s: the bus period (paper Section III.B, [`protocol::units::TICK`]).
     pub tick: f64,
     /// Rapier steps per tick: dt = tick / steps_per_tick = 5 ms. Collision detection and the
@@ -121,6 +125,7 @@ pub struct WorldConfig {
 impl Default for WorldConfig {
     fn default() -> Self {
         WorldConfig {
+            engine: protocol::scenario::EngineKind::Rapier,
             tick: protocol::units::TICK,
             steps_per_tick: 2,
             substeps: 5,
@@ -148,6 +153,9 @@ impl WorldConfig {
     /// of it (the physics server applies them at their ticks).
     pub fn from_section(section: &protocol::scenario::WorldSection) -> WorldConfig {
         let mut config = WorldConfig::default();
+        if let Some(engine) = section.engine {
+            config.engine = engine;
+        }
         if let Some(friction) = section.friction {
             config.friction = friction;
         }
@@ -195,6 +203,7 @@ impl WorldConfig {
             SolverProfile::Paper
         };
         WorldSection {
+            engine: Some(self.engine),
             friction: Some(self.friction),
             gravity: Some(self.gravity),
             body_mass_fraction: Some(self.body_mass / (self.body_mass + self.lever_mass)),

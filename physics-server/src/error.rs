@@ -11,6 +11,14 @@ pub enum BuildError {
         /// What is wrong with it.
         reason: String,
     },
+    /// The configuration asks for an engine this binary was built without.
+    #[error(
+        "this binary has no {engine} engine: get it with scripts/fetch-mujoco.sh, then build with --features mujoco"
+    )]
+    EngineMissing {
+        /// The engine asked for.
+        engine: protocol::scenario::EngineKind,
+    },
     /// The robot has no modules.
     #[error("robot `{robot}` has no modules")]
     Empty {

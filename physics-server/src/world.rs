@@ -1,46 +1,37 @@
-//! The simulated robot on its ground: build, servo setpoints, tick stepping, readouts.
+//! The simulated robot on its ground, whatever engine steps it: build, servo setpoints, world
+//! changes, tick stepping, readouts.
 
-use crate::assemble::{Assembly, HingeHandles, assemble};
 use crate::config::WorldConfig;
+use crate::engine::{self, AnyEngine, ServoState};
 use crate::error::BuildError;
 use crate::layout::layout;
-use crate::servo::{Setpoint, limp_command, locked_command, motor_command};
+use crate::servo::Setpoint;
 use crate::terrain::place;
 use protocol::pose::Pose;
-use rapier3d::math::{Mat3, Pose3};
-use rapier3d::prelude::*;
 
-/// One module's servo state.
-#[derive(Debug, Clone, Copy)]
-struct Servo {
-    handles: HingeHandles,
-    setpoint: Setpoint,
-    limp: bool,
-    /// Locked at this angle, rad (a failed module "set rigid").
-    locked: Option<f64>,
-}
-
-/// A YaMoR robot in a rapier world on its ground ([`WorldConfig::terrain`]), stepped one 10 ms
-/// tick at a time. Every pose is in the ground's frame: `z` along the normal of its slope.
+/// A YaMoR robot in a physics engine ([`WorldConfig::engine`]) on its ground
+/// ([`WorldConfig::terrain`]), stepped one 10 ms tick at a time. Every pose is in the ground's
+/// frame: `z` along the normal of its slope.
 ///
-/// Same robot, same configuration and same setpoints give bit-identical trajectories within a
-/// process: nothing here iterates a hash map, and rapier runs single-threaded.
+/// The world keeps what does not depend on the engine (the configuration in force, each module's
+/// servo state, the tick count) and drives one engine (`crate::engine`). Same robot, same
+/// configuration and same setpoints give bit-identical trajectories within a process: every
+/// engine runs single-threaded, and nothing here iterates a hash map.
 pub struct RobotWorld {
-    world: PhysicsWorld,
+    engine: AnyEngine,
     config: WorldConfig,
-    root: RigidBodyHandle,
-    servos: Vec<Servo>,
-    boxes: Vec<(ColliderHandle, Vector)>,
+    servos: Vec<ServoState>,
     ticks: u64,
 }
 
 impl RobotWorld {
-    /// Checks, without building anything in rapier, that `robot` can be assembled under `config`:
-    /// the checks of [`build`](Self::build) up to the initial pose (angles in range, no two parts
-    /// of different modules interpenetrating). Cheap: the genetic algorithm calls it on every
-    /// offspring.
+    /// Checks, without building anything in an engine, that `robot` can be assembled under
+    /// `config`: the engine is built in, and the checks of [`build`](Self::build) up to the
+    /// initial pose (angles in range, no two parts of different modules interpenetrating). Cheap:
+    /// the genetic algorithm calls it on every offspring.
     pub fn check_assembly(robot: &protocol::Robot, config: &WorldConfig) -> Result<(), BuildError> {
         config.validate()?;
+        engine::check_built_in(config.engine)?;
         layout(robot, config.collision_shrink).map(|_| ())
     }
 
@@ -48,34 +39,16 @@ impl RobotWorld {
     /// its module's initial angle), every servo holding that angle.
     pub fn build(robot: &protocol::Robot, config: &WorldConfig) -> Result<RobotWorld, BuildError> {
         config.validate()?;
+        engine::check_built_in(config.engine)?;
         let mut layout = layout(robot, config.collision_shrink)?;
         if config.ground {
             place(&mut layout, &config.terrain.relief, config.start);
         }
-        let mut world = PhysicsWorld::new();
-        world.gravity = gravity(config);
-        let params = &mut world.integration_parameters;
-        params.dt = config.dt() as f32;
-        params.num_solver_iterations = config.substeps as usize;
-        params.num_internal_pgs_iterations = config.solver_sweeps as usize;
-        params.length_unit = 1.0;
-        params.warmstart_joints = config.warmstart_joints;
-        params.static_contact_softness.natural_frequency = config.ground_contact_hz as f32;
-        params.friction_model = if config.coulomb_friction {
-            FrictionModel::Coulomb
-        } else {
-            FrictionModel::Simplified
-        };
-        let Assembly {
-            root,
-            hinges,
-            boxes,
-        } = assemble(&mut world, &layout, config);
-        let servos = hinges
-            .into_iter()
-            .zip(&robot.modules)
-            .map(|(handles, module)| Servo {
-                handles,
+        let engine = engine::build(&layout, config)?;
+        let servos = robot
+            .modules
+            .iter()
+            .map(|module| ServoState {
                 setpoint: Setpoint {
                     target: module.angle,
                     rate: 0.0,
@@ -85,11 +58,9 @@ impl RobotWorld {
             })
             .collect();
         Ok(RobotWorld {
-            world,
+            engine,
             config: *config,
-            root,
             servos,
-            boxes,
             ticks: 0,
         })
     }
@@ -107,15 +78,13 @@ impl RobotWorld {
         }
     }
 
-    /// Sets the Coulomb friction coefficient of every collider (the ground's and every module
-    /// part's), so every contact pair gets `friction` (rapier averages the two).
+    /// Sets the Coulomb friction coefficient of every contact (the ground's and between
+    /// modules). Negative or non-finite values are ignored.
     pub fn set_friction(&mut self, friction: f64) {
         if !friction.is_finite() || friction < 0.0 {
             return;
         }
-        for (_, collider) in self.world.colliders.iter_mut() {
-            collider.set_friction(friction as f32);
-        }
+        self.engine.set_friction(friction);
         self.config.friction = friction;
     }
 
@@ -126,11 +95,11 @@ impl RobotWorld {
             return;
         }
         self.config.gravity = gravity;
-        self.world.gravity = self::gravity(&self.config);
+        self.engine.set_gravity(self::gravity(&self.config));
     }
 
     /// Tilts the ground: slope `slope` (degrees) climbing towards `direction` (degrees from
-    /// `+x`). The ground's colliders stay where they are; gravity turns
+    /// `+x`). The ground stays where it is; gravity turns
     /// ([`protocol::scenario::Terrain::up`]), which is the same physics as the ground turning
     /// about the robot, and can happen between any two steps.
     pub fn set_slope(&mut self, slope: f64, direction: f64) {
@@ -139,7 +108,7 @@ impl RobotWorld {
         }
         self.config.terrain.slope = slope;
         self.config.terrain.slope_direction = direction;
-        self.world.gravity = gravity(&self.config);
+        self.engine.set_gravity(gravity(&self.config));
     }
 
     /// Makes a module's servo limp (no drive torque; the back-EMF damping stays) or powers it
@@ -159,44 +128,9 @@ impl RobotWorld {
         }
     }
 
-    /// Steps one tick: [`WorldConfig::steps_per_tick`] rapier steps, each with the motor targets
-    /// of its own start time.
+    /// Steps one tick: every servo follows its state for [`WorldConfig::tick`] s.
     pub fn step_tick(&mut self) {
-        let dt = self.config.dt();
-        let h = self.config.substep_dt();
-        let n = self.config.substeps;
-        for step in 0..self.config.steps_per_tick {
-            let elapsed = f64::from(step) * dt;
-            for (i, servo) in self.servos.iter().enumerate() {
-                let (angle, omega) = (self.joint_angle(i), self.joint_rate(i));
-                let command = if let Some(angle) = servo.locked {
-                    locked_command(angle)
-                } else if servo.limp {
-                    limp_command(&self.config.servo)
-                } else {
-                    let s = servo.setpoint;
-                    let target = s.target + s.rate * elapsed;
-                    motor_command(&self.config.servo, target, s.rate, angle, omega, h, n)
-                };
-                if let Some(joint) = self
-                    .world
-                    .impulse_joints
-                    .get_mut(servo.handles.drive, false)
-                {
-                    joint.data.set_motor(
-                        JointAxis::AngX,
-                        command.position,
-                        command.velocity,
-                        command.stiffness,
-                        command.damping,
-                    );
-                    joint
-                        .data
-                        .set_motor_max_force(JointAxis::AngX, command.max_torque);
-                }
-            }
-            self.world.step();
-        }
+        self.engine.step_tick(&self.servos, &self.config);
         self.ticks += 1;
     }
 
@@ -210,7 +144,8 @@ impl RobotWorld {
         self.ticks
     }
 
-    /// The configuration the world was built with.
+    /// The configuration in force: the one the world was built with, with the changes since
+    /// (friction, gravity, slope).
     pub fn config(&self) -> &WorldConfig {
         &self.config
     }
@@ -222,35 +157,20 @@ impl RobotWorld {
 
     /// Pose of the root module's frame (origin on its hinge axis, `+x` along the module).
     pub fn root_pose(&self) -> Pose {
-        to_pose(self.world.bodies[self.root].position())
+        self.engine.root_pose()
     }
 
     /// Joint angle of a module, rad: the lever's rotation about the module's `+y` (hinge) axis
     /// relative to its body, the sign convention of `protocol::geometry::lever_pose`. NaN for a
     /// module index out of range.
     pub fn joint_angle(&self, module: usize) -> f64 {
-        let Some(servo) = self.servos.get(module) else {
-            return f64::NAN;
-        };
-        let h = &servo.handles;
-        let (b, l) = (&self.world.bodies[h.body], &self.world.bodies[h.lever]);
-        self.world
-            .impulse_joints
-            .get(h.drive)
-            .and_then(|j| j.data.as_revolute())
-            .map_or(f64::NAN, |r| f64::from(r.angle(b.rotation(), l.rotation())))
+        self.engine.joint_angle(module)
     }
 
     /// Joint rate of a module, rad/s: the lever's angular velocity relative to its body, along
     /// the hinge axis. NaN for a module index out of range.
     pub fn joint_rate(&self, module: usize) -> f64 {
-        let Some(servo) = self.servos.get(module) else {
-            return f64::NAN;
-        };
-        let h = &servo.handles;
-        let (b, l) = (&self.world.bodies[h.body], &self.world.bodies[h.lever]);
-        let axis = *b.rotation() * h.axis_in_body;
-        f64::from((l.angvel() - b.angvel()).dot(axis))
+        self.engine.joint_rate(module)
     }
 
     /// Every joint angle, rad, into `out` (module order; extra slots are left alone).
@@ -268,92 +188,38 @@ impl RobotWorld {
     }
 
     /// Torque the servo of a module applied on its lever about the hinge axis during the last
-    /// solver substep (drive plus back-EMF), N m, from rapier's motor impulse. NaN out of range.
+    /// step (drive plus back-EMF), N m. NaN out of range.
     pub fn servo_torque(&self, module: usize) -> f64 {
-        let Some(servo) = self.servos.get(module) else {
-            return f64::NAN;
-        };
-        // Rapier's motor impulse acts on the first body (the module's body): the lever gets
-        // the opposite.
-        self.world
-            .impulse_joints
-            .get(servo.handles.drive)
-            .map_or(f64::NAN, |j| {
-                -f64::from(j.data.motors[JointAxis::AngX as usize].impulse)
-                    / self.config.substep_dt()
-            })
+        self.engine.servo_torque(module)
     }
 
     /// Lowest point of the robot's collision boxes, m (0 when it rests on the ground; negative
     /// when it sinks into it).
     pub fn lowest_point(&self) -> f64 {
-        self.boxes
-            .iter()
-            .map(|(handle, half)| {
-                let pose = self.world.colliders[*handle].position();
-                let m = Mat3::from_quat(pose.rotation);
-                let drop = m.row(2).abs().dot(*half);
-                f64::from(pose.translation.z - drop)
-            })
-            .fold(f64::INFINITY, f64::min)
+        self.engine.lowest_point()
     }
 
     /// World pose of every part's box centre, axes along the box's edges, into `out`: two per
     /// module, body then lever, in module order (extra slots are left alone). The boxes are
     /// `protocol::geometry::part_half_extents` (the collision boxes are that, shrunk by
-    /// [`WorldConfig::collision_shrink`] per side, about the same centre). Docked parts share a
-    /// rigid body, so each part's pose is its rigid body's pose composed with the part's offset in
-    /// it: that is what rapier keeps as the collider's world position.
+    /// [`WorldConfig::collision_shrink`] per side, about the same centre).
     pub fn part_poses(&self, out: &mut [Pose]) {
-        for (slot, (handle, _)) in out.iter_mut().zip(&self.boxes) {
-            *slot = to_pose(self.world.colliders[*handle].position());
-        }
+        self.engine.part_poses(out);
     }
 
     /// World pose of a module's body part frame (its module frame). `None` out of range.
     pub fn module_pose(&self, module: usize) -> Option<Pose> {
-        let h = &self.servos.get(module)?.handles;
-        let frame = *self.world.bodies[h.body].position()
-            * self.world.impulse_joints.get(h.drive)?.data.local_frame1;
-        // Undo the joint frame's x -> y turn to get back the module frame.
-        let unturn = Rotation::from_rotation_z(-std::f32::consts::FRAC_PI_2);
-        Some(to_pose(&Pose3::from_parts(
-            frame.translation,
-            frame.rotation * unturn,
-        )))
-    }
-
-    /// The underlying rapier world, read-only (rendering, snapshots, diagnostics).
-    pub fn physics(&self) -> &PhysicsWorld {
-        &self.world
+        self.engine.module_pose(module)
     }
 }
 
-/// Gravity in the ground's frame: `-g` along the terrain's vertical. On level ground exactly
-/// `(0, 0, -g)`, as before terrains existed.
-fn gravity(config: &WorldConfig) -> Vector {
+/// Gravity in the ground's frame, m/s^2: `-g` along the terrain's vertical. On level ground
+/// exactly `(0, 0, -g)`, as before terrains existed.
+pub(crate) fn gravity(config: &WorldConfig) -> [f64; 3] {
     let g = config.gravity;
     if config.terrain.slope == 0.0 {
-        return Vector::new(0.0, 0.0, -g as f32);
+        return [0.0, 0.0, -g];
     }
     let up = config.terrain.up();
-    Vector::new(
-        (-g * up[0]) as f32,
-        (-g * up[1]) as f32,
-        (-g * up[2]) as f32,
-    )
-}
-
-fn to_pose(p: &rapier3d::math::Pose) -> Pose {
-    let t = p.translation;
-    let q = p.rotation;
-    Pose {
-        position: [f64::from(t.x), f64::from(t.y), f64::from(t.z)],
-        orientation: [
-            f64::from(q.x),
-            f64::from(q.y),
-            f64::from(q.z),
-            f64::from(q.w),
-        ],
-    }
+    [-g * up[0], -g * up[1], -g * up[2]]
 }

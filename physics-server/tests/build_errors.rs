@@ -104,3 +104,28 @@ fn a_bad_configuration_value_names_its_field() {
         }
     }
 }
+
+/// A world asking for an engine this binary was built without is refused, before anything is
+/// built, with one sentence naming the command that gets it; every engine built in builds.
+#[test]
+fn an_engine_the_binary_lacks_is_refused_with_how_to_get_it() {
+    let r = single();
+    for engine in physics_server::EngineKind::ALL {
+        let config = on(engine, WorldConfig::default());
+        let built = RobotWorld::build(&r, &config).map(|_| ());
+        let checked = RobotWorld::check_assembly(&r, &config);
+        if engines().contains(&engine) {
+            assert!(built.is_ok() && checked.is_ok(), "{engine}: {built:?}");
+            continue;
+        }
+        for result in [built, checked] {
+            let err = result.expect_err("refused").to_string();
+            assert!(
+                err.contains(engine.name())
+                    && err.contains("scripts/fetch-mujoco.sh, then build with --features mujoco"),
+                "{err}"
+            );
+        }
+    }
+    assert_eq!(engines()[0], physics_server::EngineKind::Rapier);
+}

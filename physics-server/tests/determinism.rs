@@ -1,11 +1,12 @@
-//! Same robot, same configuration, same setpoints: bit-identical trajectories.
+//! Same robot, same configuration, same setpoints: bit-identical trajectories, in every engine
+//! built in.
 mod common;
 use common::*;
-use physics_server::{Pose, WorldConfig};
+use physics_server::{EngineKind, Pose, WorldConfig};
 
-fn trajectory() -> (Vec<Pose>, Vec<f64>) {
+fn trajectory(engine: EngineKind) -> (Vec<Pose>, Vec<f64>) {
     let r = eleven();
-    let mut w = world(&r, &WorldConfig::default());
+    let mut w = world(&r, &on(engine, WorldConfig::default()));
     let mut poses = Vec::new();
     let mut angles = vec![0.0; w.module_count()];
     let mut all = Vec::new();
@@ -25,18 +26,24 @@ fn trajectory() -> (Vec<Pose>, Vec<f64>) {
 
 #[test]
 fn two_identical_runs_give_bit_identical_trajectories() {
-    let (poses_a, angles_a) = trajectory();
-    let (poses_b, angles_b) = trajectory();
+    for &engine in engines() {
+        two_runs_agree(engine);
+    }
+}
+
+fn two_runs_agree(engine: EngineKind) {
+    let (poses_a, angles_a) = trajectory(engine);
+    let (poses_b, angles_b) = trajectory(engine);
     let bits = |p: &[Pose]| -> Vec<u64> {
         p.iter()
             .flat_map(|p| p.position.iter().chain(&p.orientation).map(|v| v.to_bits()))
             .collect()
     };
-    assert_eq!(bits(&poses_a), bits(&poses_b));
+    assert_eq!(bits(&poses_a), bits(&poses_b), "{engine}: the poses differ");
     let a: Vec<u64> = angles_a.iter().map(|v| v.to_bits()).collect();
     let b: Vec<u64> = angles_b.iter().map(|v| v.to_bits()).collect();
-    assert_eq!(a, b);
+    assert_eq!(a, b, "{engine}: the joint angles differ");
     // The robot did move, so the comparison is not between two resting robots.
     let [x, y] = poses_a.last().unwrap().planar();
-    assert!(x.hypot(y) > 1e-3);
+    assert!(x.hypot(y) > 1e-3, "{engine}: did not move");
 }

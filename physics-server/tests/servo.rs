@@ -1,8 +1,8 @@
 //! The servo model honours the RC servo's ratings (paper Section II: 0.73 N m, 60 degrees in
-//! 0.16 s) and follows the CPG's trajectories.
+//! 0.16 s) and follows the CPG's trajectories, in every engine built in.
 mod common;
 use common::*;
-use physics_server::{RobotWorld, WorldConfig};
+use physics_server::{EngineKind, RobotWorld, WorldConfig};
 use protocol::geometry::{BODY_LENGTH, HEIGHT, LEVER_LENGTH};
 use std::f64::consts::PI;
 
@@ -13,8 +13,9 @@ const MAX_TORQUE: f64 = 0.73;
 
 /// A single module with its body held in space, in zero gravity and without ground: the servo
 /// drives nothing but its own lever.
-fn bench_config() -> WorldConfig {
+fn bench_config(engine: EngineKind) -> WorldConfig {
     WorldConfig {
+        engine,
         fixed_root: true,
         gravity: 0.0,
         ground: false,
@@ -47,27 +48,32 @@ fn step_response(world: &mut RobotWorld, ticks: usize) -> Vec<(f64, f64)> {
 /// rated speed) and, with the gentler end of a PD law, at most 0.2 s.
 #[test]
 fn a_large_step_runs_at_the_rated_speed_and_never_faster() {
-    let config = bench_config();
-    let mut w = world(&single(), &config);
-    let response = step_response(&mut w, 60);
-    let peak = response.iter().map(|(_, r)| r.abs()).fold(0.0, f64::max);
-    assert!(peak <= MAX_SPEED * 1.001, "peak {peak} rad/s");
-    assert!(
-        peak >= MAX_SPEED * 0.99,
-        "the servo should reach its rated speed: {peak}"
-    );
-    let t90 = response
-        .iter()
-        .position(|(a, _)| *a >= 0.9)
-        .expect("reaches 90 %") as f64
-        * 0.01
-        + 0.01;
-    assert!((0.9 / MAX_SPEED..=0.2).contains(&t90), "90 % after {t90} s");
-    let (end, rate) = *response.last().unwrap();
-    assert!(
-        (end - 1.0).abs() < 1e-3 && rate.abs() < 0.01,
-        "settles: {end} {rate}"
-    );
+    for &engine in engines() {
+        let config = bench_config(engine);
+        let mut w = world(&single(), &config);
+        let response = step_response(&mut w, 60);
+        let peak = response.iter().map(|(_, r)| r.abs()).fold(0.0, f64::max);
+        assert!(peak <= MAX_SPEED * 1.001, "{engine}: peak {peak} rad/s");
+        assert!(
+            peak >= MAX_SPEED * 0.99,
+            "{engine}: the servo should reach its rated speed: {peak}"
+        );
+        let t90 = response
+            .iter()
+            .position(|(a, _)| *a >= 0.9)
+            .expect("reaches 90 %") as f64
+            * 0.01
+            + 0.01;
+        assert!(
+            (0.9 / MAX_SPEED..=0.2).contains(&t90),
+            "{engine}: 90 % after {t90} s"
+        );
+        let (end, rate) = *response.last().unwrap();
+        assert!(
+            (end - 1.0).abs() < 1e-3 && rate.abs() < 0.01,
+            "{engine}: settles: {end} {rate}"
+        );
+    }
 }
 
 /// A lever loaded to 2.5 kg (mechanical time constant I / b = 20 ms, so 10 ms ticks resolve it)
@@ -78,49 +84,51 @@ fn a_large_step_runs_at_the_rated_speed_and_never_faster() {
 /// while saturated it follows the DC motor's torque-speed line 0.73 (1 - omega / 6.545).
 #[test]
 fn the_servo_torque_never_exceeds_its_rating() {
-    let config = WorldConfig {
-        lever_mass: 2.5,
-        ..bench_config()
-    };
-    let inertia = lever_inertia(&config);
-    let mut w = world(&single(), &config);
-    let mut previous = 0.0;
-    let mut first = None;
-    for _ in 0..50 {
-        w.set_setpoint(0, 1.0, 0.0);
-        w.step_tick();
-        let rate = w.joint_rate(0);
-        let torque = inertia * (rate - previous) / config.tick;
-        let servo = w.servo_torque(0);
-        assert!(
-            torque.abs() <= MAX_TORQUE * 1.02,
-            "measured {torque} N m at {} s",
-            w.time()
-        );
-        assert!(
-            servo.abs() <= MAX_TORQUE * 1.001,
-            "servo {servo} N m at {} s",
-            w.time()
-        );
-        if w.joint_angle(0) < 0.5 {
-            // Saturated: on the torque-speed line at the tick's mean speed (5 % for the
-            // curvature of the exponential within a tick), and exactly on it at the last substep.
-            let line = MAX_TORQUE * (1.0 - (rate + previous) / 2.0 / MAX_SPEED);
+    for &engine in engines() {
+        let config = WorldConfig {
+            lever_mass: 2.5,
+            ..bench_config(engine)
+        };
+        let inertia = lever_inertia(&config);
+        let mut w = world(&single(), &config);
+        let mut previous = 0.0;
+        let mut first = None;
+        for _ in 0..50 {
+            w.set_setpoint(0, 1.0, 0.0);
+            w.step_tick();
+            let rate = w.joint_rate(0);
+            let torque = inertia * (rate - previous) / config.tick;
+            let servo = w.servo_torque(0);
+            let t = w.time();
             assert!(
-                (torque - line).abs() < 0.05 * MAX_TORQUE,
-                "{torque} vs line {line}"
+                torque.abs() <= MAX_TORQUE * 1.02,
+                "{engine}: measured {torque} N m at {t} s"
             );
-            let line_now = MAX_TORQUE * (1.0 - rate / MAX_SPEED);
             assert!(
-                (servo - line_now).abs() < 0.01 * MAX_TORQUE,
-                "{servo} vs line {line_now}"
+                servo.abs() <= MAX_TORQUE * 1.001,
+                "{engine}: servo {servo} N m at {t} s"
             );
+            if w.joint_angle(0) < 0.5 {
+                // Saturated: on the torque-speed line at the tick's mean speed (5 % for the
+                // curvature of the exponential within a tick), and exactly on it at the last
+                // step.
+                let line = MAX_TORQUE * (1.0 - (rate + previous) / 2.0 / MAX_SPEED);
+                assert!(
+                    (torque - line).abs() < 0.05 * MAX_TORQUE,
+                    "{engine}: {torque} vs line {line}"
+                );
+                let line_now = MAX_TORQUE * (1.0 - rate / MAX_SPEED);
+                assert!(
+                    (servo - line_now).abs() < 0.01 * MAX_TORQUE,
+                    "{engine}: {servo} vs line {line_now}"
+                );
+            }
+            first.get_or_insert(torque);
+            previous = rate;
         }
-        first.get_or_insert(torque);
-        previous = rate;
+        let first = first.unwrap();
+        assert!(first > 0.7 * MAX_TORQUE, "{engine}: starts at {first} N m");
     }
-    let first = first.unwrap();
-    assert!(first > 0.7 * MAX_TORQUE, "starts at {first} N m");
 }
 
 /// Max tracking error of `module` 0 following `target(t) = 0.5 sin(pi t)` (the CPG's 2 s period,
@@ -146,12 +154,14 @@ fn sine_error(robot: &protocol::Robot, config: &WorldConfig) -> f64 {
 /// 5 N m/rad stiffness is 0.0035 rad; the rest is the solver's convergence within a step).
 #[test]
 fn the_servo_tracks_the_cpg_sine_closely() {
-    let config = WorldConfig {
-        gravity: 9.81,
-        ..bench_config()
-    };
-    let error = sine_error(&single(), &config);
-    assert!(error < 0.01, "max error {error} rad");
+    for &engine in engines() {
+        let config = WorldConfig {
+            gravity: 9.81,
+            ..bench_config(engine)
+        };
+        let error = sine_error(&single(), &config);
+        assert!(error < 0.01, "{engine}: max error {error} rad");
+    }
 }
 
 /// Carrying a whole second module held out horizontally (0.22 N m of gravity torque), the
@@ -160,20 +170,22 @@ fn the_servo_tracks_the_cpg_sine_closely() {
 /// servo yields under load, as the real one does.
 #[test]
 fn a_loaded_servo_sags_by_its_load_over_its_stiffness() {
-    let config = WorldConfig {
-        gravity: 9.81,
-        ..bench_config()
-    };
-    let error = sine_error(&snake(2), &config);
-    let load = 9.81
-        * (config.lever_mass * LEVER_LENGTH / 2.0
-            + config.body_mass * (LEVER_LENGTH + BODY_LENGTH / 2.0)
-            + config.lever_mass * (LEVER_LENGTH + BODY_LENGTH + LEVER_LENGTH / 2.0));
-    let sag = load / config.servo.stiffness;
-    assert!(
-        error > 0.5 * sag && error < 0.06,
-        "error {error} rad, sag {sag} rad"
-    );
+    for &engine in engines() {
+        let config = WorldConfig {
+            gravity: 9.81,
+            ..bench_config(engine)
+        };
+        let error = sine_error(&snake(2), &config);
+        let load = 9.81
+            * (config.lever_mass * LEVER_LENGTH / 2.0
+                + config.body_mass * (LEVER_LENGTH + BODY_LENGTH / 2.0)
+                + config.lever_mass * (LEVER_LENGTH + BODY_LENGTH + LEVER_LENGTH / 2.0));
+        let sag = load / config.servo.stiffness;
+        assert!(
+            error > 0.5 * sag && error < 0.06,
+            "{engine}: error {error} rad, sag {sag} rad"
+        );
+    }
 }
 
 /// A limp servo lets its lever fall under gravity, held back only by the back-EMF damping of
@@ -182,27 +194,26 @@ fn a_loaded_servo_sags_by_its_load_over_its_stiffness() {
 /// measured). Powered again, the servo lifts it back to its target.
 #[test]
 fn a_limp_servo_creeps_down_at_the_back_emf_rate_and_a_powered_one_lifts_it_back() {
-    let config = WorldConfig {
-        gravity: 9.81,
-        ..bench_config()
-    };
-    let mut w = world(&single(), &config);
-    w.set_limp(0, true);
-    run(&mut w, 50, |_, _| (0.0, 0.0));
-    // Positive angles turn the lever's +x towards -z: down.
-    let angle = w.joint_angle(0);
-    let torque = config.lever_mass * 9.81 * LEVER_LENGTH / 2.0 * angle.cos();
-    let terminal = torque / config.servo.back_emf_damping();
-    let rate = w.joint_rate(0);
-    assert!(
-        angle > 0.0 && (rate / terminal - 1.0).abs() < 0.05,
-        "{rate} vs {terminal} rad/s"
-    );
-    w.set_limp(0, false);
-    run(&mut w, 100, |_, _| (0.0, 0.0));
-    assert!(
-        w.joint_angle(0).abs() < 0.01,
-        "lifted to {}",
-        w.joint_angle(0)
-    );
+    for &engine in engines() {
+        let config = WorldConfig {
+            gravity: 9.81,
+            ..bench_config(engine)
+        };
+        let mut w = world(&single(), &config);
+        w.set_limp(0, true);
+        run(&mut w, 50, |_, _| (0.0, 0.0));
+        // Positive angles turn the lever's +x towards -z: down.
+        let angle = w.joint_angle(0);
+        let torque = config.lever_mass * 9.81 * LEVER_LENGTH / 2.0 * angle.cos();
+        let terminal = torque / config.servo.back_emf_damping();
+        let rate = w.joint_rate(0);
+        assert!(
+            angle > 0.0 && (rate / terminal - 1.0).abs() < 0.05,
+            "{engine}: {rate} vs {terminal} rad/s"
+        );
+        w.set_limp(0, false);
+        run(&mut w, 100, |_, _| (0.0, 0.0));
+        let back = w.joint_angle(0);
+        assert!(back.abs() < 0.01, "{engine}: lifted to {back}");
+    }
 }

@@ -1,5 +1,5 @@
 //! A scenario's `[world]` section changes what it should: checked against statics and
-//! conservation laws, not against earlier output.
+//! conservation laws, not against earlier output, in every engine built in.
 mod common;
 use common::*;
 use physics_server::{RobotWorld, WorldConfig};
@@ -19,28 +19,48 @@ fn section(text: &str) -> WorldSection {
 /// within the PD law's static error (torque / stiffness = 1.2 / 5 = 0.24 rad at most).
 #[test]
 fn a_stronger_servo_lifts_a_limb_that_the_default_cannot() {
-    let hold = |text: &str| {
-        let config = WorldConfig {
-            fixed_root: true,
-            ground: false,
-            ..WorldConfig::from_section(&section(text))
-        };
-        let mut world = RobotWorld::build(&snake(4), &config).expect("builds");
-        for _ in 0..300 {
-            for i in 0..4 {
-                world.set_setpoint(i, 0.0, 0.0);
-            }
-            world.step_tick();
-        }
-        world.joint_angle(0).abs()
+    for &engine in engines() {
+        let default = held_limb(engine, "", None);
+        let strong = held_limb(engine, "[servo]\nstall_torque = 3.0", None);
+        assert!(
+            default > 0.5,
+            "{engine}: the 0.73 N m servo holds the limb at {default} rad"
+        );
+        assert!(strong < 0.25, "{engine}: the 3 N m servo sags {strong} rad");
+    }
+}
+
+/// The same limb with its root joint locked at 0 (a failed module "set rigid"): the lock holds
+/// the 1.2 N m the servo cannot, within 0.01 rad (a lock at least 120 N m/rad stiff).
+#[test]
+fn a_locked_joint_holds_the_limb_its_servo_cannot() {
+    for &engine in engines() {
+        let locked = held_limb(engine, "", Some(0.0));
+        assert!(
+            locked < 0.01,
+            "{engine}: the locked joint gave {locked} rad"
+        );
+    }
+}
+
+/// A chain of four modules held out horizontally from a fixed root body (no ground) under the
+/// world of `text`, every servo aiming at 0 for 3 s and the root's joint locked at `lock`:
+/// how far the root's joint sagged, rad.
+fn held_limb(engine: physics_server::EngineKind, text: &str, lock: Option<f64>) -> f64 {
+    let config = WorldConfig {
+        fixed_root: true,
+        ground: false,
+        ..on(engine, WorldConfig::from_section(&section(text)))
     };
-    let default = hold("");
-    let strong = hold("[servo]\nstall_torque = 3.0");
-    assert!(
-        default > 0.5,
-        "the 0.73 N m servo holds the limb at {default} rad"
-    );
-    assert!(strong < 0.25, "the 3 N m servo sags {strong} rad");
+    let mut world = RobotWorld::build(&snake(4), &config).expect("builds");
+    world.set_locked(0, lock);
+    for _ in 0..300 {
+        for i in 0..4 {
+            world.set_setpoint(i, 0.0, 0.0);
+        }
+        world.step_tick();
+    }
+    world.joint_angle(0).abs()
 }
 
 /// The centre of mass of every part, from the recorded part poses and the configured masses.
@@ -66,27 +86,38 @@ fn centre_of_mass(world: &RobotWorld, config: &WorldConfig) -> [f64; 2] {
 /// the default friction the same wave carries it forward.
 #[test]
 fn without_friction_the_centre_of_mass_does_not_move_horizontally() {
-    let travel = |text: &str| {
-        let config = WorldConfig::from_section(&section(text));
-        let robot = snake(5);
-        let mut world = RobotWorld::build(&robot, &config).expect("builds");
-        let start = centre_of_mass(&world, &config);
-        for k in 0..500 {
-            let t = k as f64 * 0.01;
-            for i in 0..5 {
-                let phase = std::f64::consts::PI * t - 1.25 * i as f64;
-                let rate = 0.5 * std::f64::consts::PI * phase.cos();
-                world.set_setpoint(i, 0.5 * phase.sin(), rate);
-            }
-            world.step_tick();
+    for &engine in engines() {
+        let ice = travel(engine, "friction = 0.0");
+        let floor = travel(engine, "");
+        assert!(
+            ice < 2e-3,
+            "{engine}: the centre of mass drifted {ice} m on ice"
+        );
+        assert!(
+            floor > 0.05,
+            "{engine}: the wave carried the robot only {floor} m"
+        );
+    }
+}
+
+/// How far a 5-module snake's centre of mass moves in the ground plane in 5 s of a travelling
+/// wave (0.5 rad, 2 s period) in the world of `text`, m.
+fn travel(engine: physics_server::EngineKind, text: &str) -> f64 {
+    let config = on(engine, WorldConfig::from_section(&section(text)));
+    let robot = snake(5);
+    let mut world = RobotWorld::build(&robot, &config).expect("builds");
+    let start = centre_of_mass(&world, &config);
+    for k in 0..500 {
+        let t = k as f64 * 0.01;
+        for i in 0..5 {
+            let phase = std::f64::consts::PI * t - 1.25 * i as f64;
+            let rate = 0.5 * std::f64::consts::PI * phase.cos();
+            world.set_setpoint(i, 0.5 * phase.sin(), rate);
         }
-        let end = centre_of_mass(&world, &config);
-        (end[0] - start[0]).hypot(end[1] - start[1])
-    };
-    let ice = travel("friction = 0.0");
-    let floor = travel("");
-    assert!(ice < 2e-3, "the centre of mass drifted {ice} m on ice");
-    assert!(floor > 0.05, "the wave carried the robot only {floor} m");
+        world.step_tick();
+    }
+    let end = centre_of_mass(&world, &config);
+    (end[0] - start[0]).hypot(end[1] - start[1])
 }
 
 /// The body/lever split moves mass between the parts and keeps the module's total.
@@ -116,20 +147,22 @@ fn the_mass_split_keeps_the_module_mass() {
 /// z = g t^2 / 2 for the gravity in force.
 #[test]
 fn a_gravity_change_takes_effect_at_once() {
-    let config = WorldConfig {
-        ground: false,
-        ..WorldConfig::default()
-    };
-    let mut world = RobotWorld::build(&snake(1), &config).expect("builds");
-    world.set_gravity(2.0);
-    let z0 = world.root_pose().position[2];
-    for _ in 0..10 {
-        world.step_tick();
+    for &engine in engines() {
+        let config = WorldConfig {
+            ground: false,
+            ..on(engine, WorldConfig::default())
+        };
+        let mut world = RobotWorld::build(&snake(1), &config).expect("builds");
+        world.set_gravity(2.0);
+        let z0 = world.root_pose().position[2];
+        for _ in 0..10 {
+            world.step_tick();
+        }
+        let fall = z0 - world.root_pose().position[2];
+        let expected = 0.5 * 2.0 * 0.1f64.powi(2);
+        assert!(
+            (fall - expected).abs() < 0.05 * expected,
+            "{engine}: fell {fall} m in 0.1 s, expected {expected} m"
+        );
     }
-    let fall = z0 - world.root_pose().position[2];
-    let expected = 0.5 * 2.0 * 0.1f64.powi(2);
-    assert!(
-        (fall - expected).abs() < 0.05 * expected,
-        "fell {fall} m in 0.1 s, expected {expected} m"
-    );
 }

@@ -37,9 +37,11 @@ use std::path::Path;
 /// `yamor experiment link-sweep`: loads the sweep file, runs it with `executor` and writes
 /// `sweep.toml` (the file as run, without its executor), `results.csv`, `report.md` and the
 /// plots into `out`; with a `[powell]` section also `powell.csv`, its figures and the report's section on it. `out` must not hold a sweep yet, unless `resume`: then it must hold this
-/// sweep, and the runs whose run directories are complete are not run again.
+/// sweep, and the runs whose run directories are complete are not run again. `engine`
+/// (`--engine`) replaces the file's `engine`.
 pub fn link_sweep(
     file: &Path,
+    engine: Option<physics_server::EngineKind>,
     out: &Path,
     executor: &Executor,
     resume: bool,
@@ -60,6 +62,7 @@ pub fn link_sweep(
     as_run.robot = std::path::absolute(&robot).map_err(io(&robot))?;
     as_run.executor = None;
     as_run.slurm = None;
+    as_run.engine = engine.or(as_run.engine);
     let output = |message: String| SweepError::Output {
         dir: out.to_path_buf(),
         message,

@@ -133,7 +133,13 @@ fn scenario(sweep: &Sweep, spec: &PowellSpec, run: &PowellRun) -> Result<Scenari
             loss: spec.loss,
             ..LinkSection::default()
         }),
-        world: None,
+        world: sweep
+            .file
+            .engine
+            .map(|engine| protocol::scenario::WorldSection {
+                engine: Some(engine),
+                ..Default::default()
+            }),
         firmware: Some(FirmwareSection {
             parent_state: run.policy,
         }),

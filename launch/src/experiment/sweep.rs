@@ -17,6 +17,7 @@
 //! lock_threshold = 0.1            # rad: locked once every child's error stays below it
 //! window = 10.0                   # s: the phase error is averaged over the run's last window
 //! executor = "local"              # or "slurm": every run a Slurm array task (docs/cluster.md)
+//! engine = "rapier"               # the physics engine of every run (or "mujoco"; --engine)
 //! [slurm]                         # optional: partition, account, time_limit, cpus_per_task, ...
 //! [powell]                        # optional: online optimisation under the link (powell.rs)
 //! ```
@@ -105,6 +106,9 @@ pub struct SweepFile {
     /// Online optimisation under some of the links ([`super::powell`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub powell: Option<super::powell_spec::PowellSpec>,
+    /// The physics engine of every run (absent: rapier; `--engine` overrides it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub engine: Option<physics_server::EngineKind>,
 }
 
 /// A number or a list of numbers, as a list.
@@ -389,6 +393,10 @@ pub fn run_one(sweep: &Sweep, cell: usize, seed: u64) -> Result<RunResult, Sweep
     })?;
     let config = SimConfig {
         seed,
+        world: physics_server::WorldConfig {
+            engine: sweep.file.engine.unwrap_or_default(),
+            ..physics_server::WorldConfig::default()
+        },
         links: LinkPlan::uniform(c.spec, seed),
         timing: FirmwareTiming {
             parent_state: c.policy,

@@ -1,8 +1,19 @@
 //! Test robots and helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use physics_server::{RobotWorld, WorldConfig};
+use physics_server::{EngineKind, RobotWorld, WorldConfig};
 use protocol::Robot;
+
+/// Every engine this build has, rapier first: each physical truth is asserted in every one
+/// (`cargo test -p physics-server --features mujoco` runs them under both).
+pub fn engines() -> &'static [EngineKind] {
+    physics_server::engines_built_in()
+}
+
+/// `config` with its physics stepped by `engine`.
+pub fn on(engine: EngineKind, config: WorldConfig) -> WorldConfig {
+    WorldConfig { engine, ..config }
+}
 
 /// One module line of a robot file; the first module is the root.
 pub struct Spec<'a> {

@@ -37,7 +37,8 @@ pub use timing::{
     clock_seed,
 };
 pub use world::{
-    ServoSection, SolverProfile, WORLD_RANGES, WorldChange, WorldChangeSpec, WorldSection,
+    EngineKind, ServoSection, SolverProfile, WORLD_RANGES, WorldChange, WorldChangeSpec,
+    WorldSection,
 };
 
 use crate::clock::{ClockPlan, FirmwareTiming};

@@ -3,6 +3,7 @@
 //!
 //! ```toml
 //! [world]
+//! engine = "rapier"           # or "mujoco" (a binary built with the feature `mujoco`)
 //! friction = 1.0              # Coulomb coefficient, modules on the ground and on each other
 //! gravity = 9.81              # m/s^2
 //! body_mass_fraction = 0.7    # the body part's share of the module's 0.25 kg (the lever: rest)
@@ -34,6 +35,47 @@ use super::terrain::{RELIEF_CHANGE_REFUSED, TerrainSection};
 use crate::message::Tick;
 use crate::units::TICK;
 use serde::{Deserialize, Serialize};
+
+/// The physics engine that steps the world (docs/model.md, "The engines").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EngineKind {
+    /// rapier3d (the default: every result so far is rapier's).
+    #[default]
+    Rapier,
+    /// MuJoCo (a binary built with the cargo feature `mujoco`).
+    Mujoco,
+}
+
+impl EngineKind {
+    /// Every engine, the default first.
+    pub const ALL: [EngineKind; 2] = [EngineKind::Rapier, EngineKind::Mujoco];
+
+    /// Its name in files and on the command line: `rapier`, `mujoco`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EngineKind::Rapier => "rapier",
+            EngineKind::Mujoco => "mujoco",
+        }
+    }
+}
+
+impl std::fmt::Display for EngineKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for EngineKind {
+    type Err = String;
+
+    fn from_str(name: &str) -> Result<EngineKind, String> {
+        EngineKind::ALL
+            .into_iter()
+            .find(|e| e.name() == name)
+            .ok_or_else(|| format!("`{name}` is not an engine: rapier or mujoco"))
+    }
+}
 
 /// Which solver settings the physics uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -102,6 +144,9 @@ pub struct WorldChange {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WorldSection {
+    /// The physics engine (absent: rapier).
+    #[serde(default)]
+    pub engine: Option<EngineKind>,
     /// Coulomb friction coefficient between the modules and the ground, and between modules.
     #[serde(default)]
     pub friction: Option<f64>,
@@ -340,6 +385,21 @@ mod tests {
             let err = parse(text).expect(text).validate(10.0).expect_err(text);
             assert_eq!(err.field, field, "{text}: {err}");
         }
+    }
+
+    #[test]
+    fn the_engine_is_rapier_or_mujoco_and_anything_else_is_refused_with_the_choices() {
+        assert_eq!(parse("").expect("parses").engine, None);
+        for engine in EngineKind::ALL {
+            let text = format!("engine = \"{engine}\"");
+            assert_eq!(parse(&text).expect("parses").engine, Some(engine));
+            assert_eq!(engine.name().parse::<EngineKind>(), Ok(engine));
+        }
+        let err = parse("engine = \"ode\"").expect_err("unknown").to_string();
+        assert!(err.contains("ode") && err.contains("mujoco"), "{err}");
+        let err = "ode".parse::<EngineKind>().expect_err("unknown");
+        assert!(err.contains("rapier or mujoco"), "{err}");
+        assert_eq!(EngineKind::default(), EngineKind::Rapier);
     }
 
     #[test]

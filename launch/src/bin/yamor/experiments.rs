@@ -45,6 +45,11 @@ fn executor(
     Executor::choose(file_kind, file_slurm, args.executor, &args.slurm(), jobs)
 }
 
+/// Stops before any run starts when the binary lacks the engine the runs ask for.
+fn built_in(engine: Option<physics_server::EngineKind>) -> Result<()> {
+    Ok(physics_server::check_built_in(engine.unwrap_or_default())?)
+}
+
 fn runs_bar(what: &str) -> Progress {
     Progress::new(
         what,
@@ -60,12 +65,19 @@ pub(crate) fn link_sweep(args: launch::cli::LinkSweepArgs) -> Result<()> {
     let file = launch::experiment::Sweep::load(&args.file)
         .with_context(context)?
         .file;
+    built_in(args.engine.engine.or(file.engine))?;
     let executor =
         executor(file.executor, file.slurm.as_ref(), &args.executor, jobs).with_context(context)?;
     let progress = runs_bar("link sweep");
-    let results =
-        launch::experiment::link_sweep(&args.file, &out, &executor, resume, progress.bar())
-            .with_context(context)?;
+    let results = launch::experiment::link_sweep(
+        &args.file,
+        args.engine.engine,
+        &out,
+        &executor,
+        resume,
+        progress.bar(),
+    )
+    .with_context(context)?;
     progress.finish();
     let runs: usize = results.iter().map(|c| c.runs.len()).sum();
     println!(
@@ -81,7 +93,9 @@ pub(crate) fn table2(args: launch::cli::Table2Args) -> Result<()> {
     let context = || format!("yamor experiment table2 {}", args.file.display());
     let mut table = Table2::load(&args.file)
         .and_then(|t| t.with(args.seeds, args.minutes))
+        .and_then(|t| t.with_engine(args.engine.engine))
         .with_context(context)?;
+    built_in(table.file.world.as_ref().and_then(|w| w.engine))?;
     table.file.keep_telemetry |= args.keep_telemetry;
     let (out, resume) = out_dir(args.resume, args.out, "table2");
     let jobs = jobs_or_cores(args.jobs)?;
@@ -139,7 +153,9 @@ pub(crate) fn sensitivity(args: launch::cli::SensitivityArgs) -> Result<()> {
     let context = || format!("yamor experiment sensitivity {}", args.file.display());
     let grid = Sensitivity::load(&args.file)
         .and_then(|g| g.with(args.seeds, args.minutes))
+        .and_then(|g| g.with_engine(args.engine.engine))
         .with_context(context)?;
+    built_in(grid.file.world.as_ref().and_then(|w| w.engine))?;
     let (out, resume) = out_dir(args.resume, args.out, "sensitivity");
     let jobs = jobs_or_cores(args.jobs)?;
     let (file_kind, file_slurm) = (grid.file.executor, grid.file.slurm.as_ref());

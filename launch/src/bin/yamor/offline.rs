@@ -16,6 +16,10 @@ pub(crate) fn evolve(args: EvolveArgs) -> Result<()> {
     if let Some(threads) = args.threads {
         spec.threads = Some(threads);
     }
+    if let Some(engine) = args.engine.engine {
+        spec.world.get_or_insert_default().engine = Some(engine);
+    }
+    physics_server::check_built_in(spec.world_config().engine)?;
     let (out, resume) = match (args.resume, args.out) {
         (Some(dir), _) => (dir, true),
         (None, Some(dir)) => (dir, false),
@@ -115,12 +119,28 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
         println!("{report}");
         return Ok(());
     }
-    let report = bench::bench(&robot, args.seconds, args.repeat)?;
-    println!("{report}");
-    if args.processes {
-        let scenario = Scenario::for_robot(robot.clone(), args.robot.clone(), args.seconds, 0)?;
-        let report = bench::bench_processes_paired(&scenario, &args.robot, args.repeat)?;
+    let engines = match args.engine {
+        Some(engine) => vec![engine],
+        None => physics_server::engines_built_in().to_vec(),
+    };
+    for &engine in &engines {
+        physics_server::check_built_in(engine)?;
+        let world = physics_server::WorldConfig {
+            engine,
+            ..physics_server::WorldConfig::default()
+        };
+        let report = bench::bench(&robot, &world, args.seconds, args.repeat)?;
         println!("{report}");
+        if args.processes {
+            let mut scenario =
+                Scenario::for_robot(robot.clone(), args.robot.clone(), args.seconds, 0)?;
+            scenario.file.world = Some(protocol::scenario::WorldSection {
+                engine: Some(engine),
+                ..Default::default()
+            });
+            let report = bench::bench_processes_paired(&scenario, &args.robot, args.repeat)?;
+            println!("{report}");
+        }
     }
     if args.optimize {
         let mut scenario = Scenario::for_robot(robot, args.robot.clone(), args.seconds, 0)?;

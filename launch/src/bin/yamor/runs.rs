@@ -65,6 +65,7 @@ fn load(file: &Path, common: &ScenarioArgs, realtime: bool) -> Result<Scenario> 
         duration: common.duration,
         seed: common.seed,
         realtime,
+        engine: common.engine.engine,
     };
     let scenario = input::load(file, overrides)?;
     input::preflight(&scenario, file)?;

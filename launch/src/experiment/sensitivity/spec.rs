@@ -418,6 +418,19 @@ impl Sensitivity {
         Sensitivity::new(file, &self.path)
     }
 
+    /// The grid under `engine` (`--engine`) where given, over its `[world] engine`.
+    pub fn with_engine(
+        self,
+        engine: Option<physics_server::EngineKind>,
+    ) -> Result<Sensitivity, SensitivityError> {
+        let Some(engine) = engine else {
+            return Ok(self);
+        };
+        let mut file = self.file;
+        file.world.get_or_insert_default().engine = Some(engine);
+        Sensitivity::new(file, &self.path)
+    }
+
     /// The cell at `at` (an index per axis), if any.
     pub fn cell_at(&self, at: &[usize]) -> Option<&Cell> {
         self.cells.iter().find(|c| c.at == at)

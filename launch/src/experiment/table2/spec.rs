@@ -235,6 +235,19 @@ impl Table2 {
         Table2::new(file, &self.path, self.robot_path, self.robot)
     }
 
+    /// The table under `engine` (`--engine`) where given, over its `[world] engine`.
+    pub fn with_engine(
+        self,
+        engine: Option<physics_server::EngineKind>,
+    ) -> Result<Table2, Table2Error> {
+        let Some(engine) = engine else {
+            return Ok(self);
+        };
+        let mut file = self.file;
+        file.world.get_or_insert_default().engine = Some(engine);
+        Table2::new(file, &self.path, self.robot_path, self.robot)
+    }
+
     /// The seeds of every row.
     pub fn seeds(&self) -> impl Iterator<Item = u64> {
         1..=self.file.seeds

@@ -47,7 +47,7 @@ pub(crate) fn assemble(
 ) -> Assembly {
     let friction = config.friction as f32;
     if config.ground {
-        crate::terrain::insert_ground(world, &config.terrain.relief, friction);
+        super::ground::insert_ground(world, &config.terrain.relief, friction);
     }
 
     // Rigid bodies: 0 is the root's body, 1 + i the lever of module i.
