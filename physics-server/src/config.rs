@@ -61,6 +61,10 @@ impl Default for ServoConfig {
 /// Everything [`crate::RobotWorld::build`] needs besides the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldConfig {
+    /// The physics engine that steps the world (`[world] engine`, default rapier: every result
+    /// so far is rapier's). The numerical fields below (`steps_per_tick`, `substeps`,
+    /// `solver_sweeps`, `warmstart_joints`, `coulomb_friction`, `ground_contact_hz`) are rapier's.
+    pub engine: protocol::scenario::EngineKind,
     /// Length of one tick, s: the bus period (paper Section III.B, [`protocol::units::TICK`]).
     pub tick: f64,
     /// Rapier steps per tick: dt = tick / steps_per_tick = 5 ms. Collision detection and the
@@ -112,6 +116,10 @@ pub struct WorldConfig {
     /// Where the root module's frame starts in the ground plane, m (the origin in every run;
     /// tests place a robot elsewhere on a relief). The robot is lifted onto the ground there.
     pub start: [f64; 2],
+    /// Length of one MuJoCo step, s (the MuJoCo engine only; `crate::mjcf`): 2 ms, five per tick,
+    /// with the implicitfast integrator. A tick takes the whole number of steps nearest to
+    /// `tick / mujoco_step`.
+    pub mujoco_step: f64,
     /// Hold the root module's body fixed in space (servo tests and benchmarks, not locomotion).
     pub fixed_root: bool,
     /// The servo of every module.
@@ -121,6 +129,7 @@ pub struct WorldConfig {
 impl Default for WorldConfig {
     fn default() -> Self {
         WorldConfig {
+            engine: protocol::scenario::EngineKind::Rapier,
             tick: protocol::units::TICK,
             steps_per_tick: 2,
             substeps: 5,
@@ -136,6 +145,7 @@ impl Default for WorldConfig {
             ground: true,
             terrain: protocol::scenario::Terrain::default(),
             start: [0.0, 0.0],
+            mujoco_step: crate::mjcf::STEP,
             fixed_root: false,
             servo: ServoConfig::default(),
         }
@@ -148,6 +158,9 @@ impl WorldConfig {
     /// of it (the physics server applies them at their ticks).
     pub fn from_section(section: &protocol::scenario::WorldSection) -> WorldConfig {
         let mut config = WorldConfig::default();
+        if let Some(engine) = section.engine {
+            config.engine = engine;
+        }
         if let Some(friction) = section.friction {
             config.friction = friction;
         }
@@ -195,6 +208,7 @@ impl WorldConfig {
             SolverProfile::Paper
         };
         WorldSection {
+            engine: Some(self.engine),
             friction: Some(self.friction),
             gravity: Some(self.gravity),
             body_mass_fraction: Some(self.body_mass / (self.body_mass + self.lever_mass)),
@@ -258,6 +272,7 @@ impl WorldConfig {
             });
         }
         positive("ground_contact_hz", self.ground_contact_hz)?;
+        positive("mujoco_step", self.mujoco_step)?;
         finite("terrain.slope", self.terrain.slope)?;
         finite("terrain.slope_direction", self.terrain.slope_direction)?;
         finite("start", self.start[0])?;

@@ -14,7 +14,8 @@
 //!   the servo law's clamped drive `k e + d (rate - omega) + b rate`;
 //! - the ground: a plane at the relief's lowest level, the rough relief a height field over its
 //!   extent, the staircase one box per step; a slope tilts gravity;
-//! - friction on every geom (sliding only: `condim` 3), 2 ms steps, the implicitfast integrator.
+//! - friction on every geom (sliding only: `condim` 3, or 1 without friction), contacts of time
+//!   constant 4 ms (`solref`, twice the step), 2 ms steps, the implicitfast integrator.
 //!
 //! Contacts between a module's body and its lever are excluded (`<contact><exclude>`), as rapier
 //! leaves out those of the two bodies a joint joins; every other pair of parts collides.
@@ -35,9 +36,17 @@ pub const STEP: f64 = 0.002;
 /// Depth of a step's box below the lowest level, m (as the rapier ground's, `terrain.rs`).
 const STEP_DEPTH: f64 = 0.05;
 
-/// MuJoCo steps per tick of `tick` s: the whole number nearest `tick / STEP`, at least 1.
-pub fn steps_per_tick(tick: f64) -> u32 {
-    ((tick / STEP).round() as u32).max(1)
+/// MuJoCo steps per tick under `config`: the whole number nearest `tick / mujoco_step`, at
+/// least 1.
+pub fn steps_per_tick(config: &WorldConfig) -> u32 {
+    ((config.tick / config.mujoco_step).round() as u32).max(1)
+}
+
+/// MuJoCo's contact dimension for a friction coefficient: 3 (normal and sliding friction), or 1
+/// (normal only) on frictionless ground, where MuJoCo's pyramidal friction cone degenerates (a
+/// snake on it was thrown metres into the air within a second).
+pub(crate) fn contact_dimension(friction: f64) -> i32 {
+    if friction > 0.0 { 3 } else { 1 }
 }
 
 /// What an exported model holds, for a summary line and for tests.
@@ -112,8 +121,8 @@ pub(crate) fn write(
     names: &[String],
 ) -> String {
     let mut x = String::with_capacity(4096 + 200 * layout.parts.len());
-    let g = gravity(config);
-    let steps = steps_per_tick(config.tick);
+    let g = crate::world::gravity(config);
+    let steps = steps_per_tick(config);
     let _ = writeln!(x, "<mujoco model=\"{}\">", escape(model));
     let _ = writeln!(x, "  <compiler angle=\"radian\" autolimits=\"true\"/>");
     let _ = writeln!(
@@ -126,7 +135,8 @@ pub(crate) fn write(
     );
     let _ = writeln!(
         x,
-        "  <default>\n    <geom condim=\"3\" friction=\"{} 0.005 0.0001\"/>\n  </default>",
+        "  <default>\n    <geom condim=\"{}\" friction=\"{} 0.005 0.0001\" solref=\"0.004 1\"/>\n  </default>",
+        contact_dimension(config.friction),
         config.friction
     );
     if config.ground {
@@ -338,17 +348,6 @@ fn write_ground(x: &mut String, relief: &Relief) {
     }
 }
 
-/// Gravity in the ground's frame, m/s^2: `-g` along the terrain's vertical (exactly `(0, 0, -g)`
-/// on level ground).
-pub(crate) fn gravity(config: &WorldConfig) -> [f64; 3] {
-    let g = config.gravity;
-    if config.terrain.slope == 0.0 {
-        return [0.0, 0.0, -g];
-    }
-    let up = config.terrain.up();
-    [-g * up[0], -g * up[1], -g * up[2]]
-}
-
 /// A name as an XML attribute value.
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -394,15 +393,5 @@ phase = 0.0
         let l = layout(&robot, 0.0).expect("lays out");
         assert!(initial_angle(&l, 0).abs() < 1e-15);
         assert!((initial_angle(&l, 1) - 0.4).abs() < 1e-15);
-    }
-
-    #[test]
-    fn a_slope_tilts_gravity_and_keeps_its_magnitude() {
-        let mut config = WorldConfig::default();
-        config.terrain.slope = 10.0;
-        let g = gravity(&config);
-        let norm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-        assert!((norm - config.gravity).abs() < 1e-12);
-        assert!((g[0] + config.gravity * 10f64.to_radians().sin()).abs() < 1e-12);
     }
 }

@@ -53,6 +53,19 @@ pub(crate) struct MujocoEngine {
     boxes: Vec<Box_>,
 }
 
+/// This module is the engine (`crate::engine::engines_built_in` lists MuJoCo).
+pub(crate) const BUILT_IN: bool = true;
+
+/// MuJoCo's fine reference (`crate::engine::fine_reference`): 0.25 ms steps, eight per default
+/// step.
+pub(crate) fn fine_reference() -> WorldConfig {
+    WorldConfig {
+        engine: protocol::scenario::EngineKind::Mujoco,
+        mujoco_step: mjcf::STEP / 8.0,
+        ..WorldConfig::default()
+    }
+}
+
 /// Builds the MuJoCo engine on `layout`.
 pub(crate) fn build(layout: &Layout, config: &WorldConfig) -> Result<AnyEngine, BuildError> {
     Ok(Box::new(MujocoEngine::build(layout, config)?))
@@ -111,7 +124,7 @@ impl MujocoEngine {
         data.forward();
         Ok(MujocoEngine {
             data,
-            steps_per_tick: mjcf::steps_per_tick(config.tick),
+            steps_per_tick: mjcf::steps_per_tick(config),
             root,
             hinges,
             boxes,
@@ -207,10 +220,15 @@ impl Engine for MujocoEngine {
     }
 
     fn set_friction(&mut self, friction: f64) {
-        // SAFETY: only parameter values change, never a size, an index or an address.
+        // SAFETY: only parameter values change, never a size, an index or an address (the
+        // contacts' dimension is read at each step's collision detection).
         let model = unsafe { self.data.model_mut() };
         for f in model.geom_friction_mut() {
             f[0] = friction;
+        }
+        let condim = mjcf::contact_dimension(friction);
+        for c in unsafe { model.geom_condim_mut() } {
+            *c = condim;
         }
     }
 
@@ -235,10 +253,12 @@ impl Engine for MujocoEngine {
     }
 
     fn servo_torque(&self, module: usize) -> f64 {
-        // The actuator's force (the clamped drive) plus the hinge's damping (the back-EMF), both
-        // of the last step.
+        // The actuator's force of the last step (the clamped drive) plus the back-EMF at the
+        // rate it ended with: implicitfast integrates the joint damping implicitly, so the step
+        // applied `-b omega` of its end.
         self.hinges.get(module).map_or(f64::NAN, |h| {
-            self.data.actuator_force()[h.actuator] + self.data.qfrc_damper()[h.dof]
+            let b = self.data.model().dof_damping()[h.dof];
+            self.data.actuator_force()[h.actuator] - b * self.data.qvel()[h.dof]
         })
     }
 
