@@ -21,13 +21,20 @@ pub fn repo() -> PathBuf {
 }
 
 /// The folder holding `yamor` and the process binaries, built once per test binary with the
-/// same cargo (a no-op when CI or the user built the workspace already).
+/// same cargo and the same engines as the tests (a no-op when CI or the user built the workspace
+/// already).
 pub fn binaries() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let features: &[&str] = if cfg!(feature = "mujoco") {
+            &["--features", "mujoco"]
+        } else {
+            &[]
+        };
         let status = Command::new(cargo)
             .args(["build", "--workspace", "--bins"])
+            .args(features)
             .current_dir(repo())
             .status()
             .expect("cargo runs");
