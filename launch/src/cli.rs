@@ -111,7 +111,8 @@ Example:
 Examples:
   yamor experiment table2 --seeds 2 --minutes 5                 Table II, Fig. 4-6: a quick look
   yamor experiment link-sweep experiments/tiny-sweep.toml       Bluetooth latency x loss, 2 x 2
-  yamor experiment sensitivity --seeds 1 --minutes 2            Table II over stall torque x friction"
+  yamor experiment sensitivity --seeds 1 --minutes 2            Table II over stall torque x friction
+  yamor experiment learners --seeds 1 --minutes 2               Powell, CMA-ES and SPSA compared"
     )]
     Experiment(ExperimentCommand),
     /// One task of an experiment in this process, as a Slurm array task runs it
@@ -291,6 +292,46 @@ Examples:
 Axes: any numeric field of [world] (friction, gravity, body_mass_fraction, contact_hz,
 servo.stall_torque, servo.no_load_speed, servo.stiffness, servo.damping).")]
     Sensitivity(SensitivityArgs),
+    /// Table II's rows on some robots for every online learner (Powell, CMA-ES, SPSA), the same
+    /// simulated minutes each; writes learners.md, learners.csv, runs.csv and a Fig. 5 per
+    /// learner (docs/learners.md).
+    #[command(after_help = "\
+Examples:
+  yamor experiment learners --out runs/learners                   2 robots x 3 learners x 3 rows
+  yamor experiment learners --seeds 1 --minutes 2 --jobs 2        a quick look
+  yamor experiment learners --resume runs/learners                go on where it stopped
+  yamor experiment learners --resume runs/learners --report-only  the outputs so far")]
+    Learners(LearnersArgs),
+}
+
+/// `yamor experiment learners`.
+#[derive(Debug, Args)]
+pub struct LearnersArgs {
+    /// The learners file (seeds, minutes, rows, learners, robots).
+    #[arg(default_value = "experiments/learners.toml")]
+    pub file: PathBuf,
+    /// Runs per robot, learner and row (seeds 1 to N), instead of the file's.
+    #[arg(long)]
+    pub seeds: Option<u64>,
+    /// Simulated minutes per run at most, instead of the file's.
+    #[arg(long)]
+    pub minutes: Option<f64>,
+    /// Output directory; default runs/learners-<unix time>.
+    #[arg(long, conflicts_with = "resume")]
+    pub out: Option<PathBuf>,
+    /// Go on with the comparison in this directory: the runs whose directories are complete
+    /// stay.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// With --resume: run nothing, write the CSVs, report and plots from the runs complete so
+    /// far.
+    #[arg(long, requires = "resume")]
+    pub report_only: bool,
+    /// Simulations run in parallel; default the number of cores.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub executor: ExecutorArgs,
 }
 
 /// `yamor experiment sensitivity`.

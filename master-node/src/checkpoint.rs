@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 pub const CHECKPOINT_FILE: &str = protocol::run_files::RunFile::MasterCheckpoint.name();
 
 /// The first line of every checkpoint: names the format and its version.
-const MAGIC: &[u8] = b"yamor master checkpoint v1\n";
+const MAGIC: &[u8] = b"yamor master checkpoint v2\n";
 
 /// Saving or loading a checkpoint failed.
 #[derive(Debug, thiserror::Error)]
@@ -125,6 +125,7 @@ mod tests {
             start: protocol::scenario::OptimizerStart::Random,
             symmetric: true,
             stop_when_converged: true,
+            ..Default::default()
         });
         scenario
     }

@@ -6,9 +6,9 @@
 //! and answers with the parameter messages it sends, like the scripted [`crate::Master`].
 
 use crate::optimize::{
-    Candidate, Estimate, FitnessConfig, FitnessConfigError, FitnessEstimator, Gene, OnlineAsk,
-    OnlinePowell, OnlinePowellError, ParameterSpace, PowellEvent, PowellTellError, PushError,
-    SpaceError, without_modules,
+    Candidate, Estimate, FitnessConfig, FitnessConfigError, FitnessEstimator, Gene, LearnerError,
+    LearnerEvent, OnlineAsk, OnlineLearner, ParameterSpace, PowellTellError, PushError, SpaceError,
+    without_modules,
 };
 use protocol::fault::FailedSet;
 use protocol::message::{ParameterMessage, Tick};
@@ -60,7 +60,7 @@ pub struct IterationRecord {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OptimizingMasterError {
     #[error(transparent)]
-    Optimizer(#[from] OnlinePowellError),
+    Optimizer(#[from] LearnerError),
     #[error(transparent)]
     Fitness(#[from] FitnessConfigError),
     #[error(transparent)]
@@ -82,7 +82,7 @@ struct Running {
 /// The master's optimisation loop, tick by tick.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct OptimizingMaster {
-    optimizer: OnlinePowell,
+    optimizer: OnlineLearner,
     fitness: FitnessConfig,
     running: Option<Running>,
     records: Vec<EvaluationRecord>,
@@ -102,12 +102,12 @@ pub struct OptimizingMaster {
 impl OptimizingMaster {
     /// Optimises from `optimizer`'s start gait with the fitness settings `fitness`.
     pub fn new(
-        optimizer: OnlinePowell,
+        optimizer: impl Into<OnlineLearner>,
         fitness: FitnessConfig,
     ) -> Result<OptimizingMaster, OptimizingMasterError> {
         FitnessEstimator::new(fitness)?;
         Ok(OptimizingMaster {
-            optimizer,
+            optimizer: optimizer.into(),
             fitness,
             running: None,
             records: Vec::new(),
@@ -135,7 +135,7 @@ impl OptimizingMaster {
     }
 
     /// The failed modules changed to `failed` at tick `tick`: the evaluation under way is
-    /// dropped (it measured another body), and Powell's method starts again on the asymmetric
+    /// dropped (it measured another body), and the learner starts again on the asymmetric
     /// vector of the live modules, from the gait in force (the paper's failure experiment). A
     /// master without asymmetric genes goes on as it was.
     pub fn adapt(&mut self, tick: Tick, failed: FailedSet) -> Result<(), OptimizingMasterError> {
@@ -153,8 +153,8 @@ impl OptimizingMaster {
         let removed: Vec<usize> = failed.iter().collect();
         let space = ParameterSpace::new(without_modules(genes, &removed))?;
         let gait: Vec<(f64, f64)> = current.gait.iter().map(|g| (g.energy, g.phase)).collect();
-        let config = *self.optimizer.powell().config();
-        self.optimizer = OnlinePowell::new(space, gait, config)?;
+        let restart = self.records.len() as u64;
+        self.optimizer = self.optimizer.restarted(space, gait, restart)?;
         self.running = None;
         self.finished = false;
         self.segment_start = self.records.len();
@@ -225,7 +225,7 @@ impl OptimizingMaster {
     }
 
     /// The optimiser.
-    pub fn optimizer(&self) -> &OnlinePowell {
+    pub fn optimizer(&self) -> &OnlineLearner {
         &self.optimizer
     }
 
@@ -263,31 +263,28 @@ impl OptimizingMaster {
         running: Running,
         estimate: Estimate,
     ) -> Result<EvaluationRecord, OptimizingMasterError> {
-        let iteration = self.optimizer.powell().iteration();
-        let line = self.optimizer.powell().line();
+        let iteration = self.optimizer.iteration();
+        let line = self.optimizer.line();
         let events = self.optimizer.tell(estimate.fitness)?;
         let best = self
             .best
             .map_or(estimate.fitness, |b| b.max(estimate.fitness));
         self.best = Some(best);
         for event in &events {
-            if let PowellEvent::IterationEnd {
+            let LearnerEvent::IterationEnd {
                 iteration,
                 value_start,
                 value_end,
-                ..
-            } = event
-            {
-                tracing::info!(iteration, best, "Powell iteration done");
-                self.iterations.push(IterationRecord {
-                    iteration: *iteration,
-                    ended: tick,
-                    evaluations: self.records.len() + 1,
-                    speed_start: *value_start,
-                    speed_end: *value_end,
-                    best,
-                });
-            }
+            } = event;
+            tracing::info!(iteration, best, "learner iteration done");
+            self.iterations.push(IterationRecord {
+                iteration: *iteration,
+                ended: tick,
+                evaluations: self.records.len() + 1,
+                speed_start: *value_start,
+                speed_end: *value_end,
+                best,
+            });
         }
         let record = EvaluationRecord {
             index: self.records.len(),

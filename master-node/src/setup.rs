@@ -3,8 +3,8 @@
 
 use crate::checkpoint::{self, CheckpointError};
 use crate::optimize::{
-    FitnessConfig, GeneKind, OnlinePowell, OnlinePowellError, ParameterSpace, SpaceError,
-    genes_from_robot, paper_config,
+    FitnessConfig, GeneKind, LearnerError, OnlineLearner, ParameterSpace, SpaceError,
+    genes_from_robot,
 };
 use crate::{Master, MasterLogic, OptimizingMaster, OptimizingMasterError, ParameterChange};
 use protocol::Robot;
@@ -21,7 +21,7 @@ pub enum OptimizerSetupError {
     #[error("the robot's parameter space: {0}")]
     Space(#[from] SpaceError),
     #[error(transparent)]
-    Powell(#[from] OnlinePowellError),
+    Learner(#[from] LearnerError),
     #[error(transparent)]
     Master(#[from] OptimizingMasterError),
     #[error(transparent)]
@@ -85,7 +85,9 @@ pub fn optimizing_master(scenario: &Scenario) -> Result<MasterLogic, OptimizerSe
     let robot = &scenario.robot;
     let space = ParameterSpace::new(genes_from_robot(robot, spec.symmetric))?;
     let gait = start_gait(robot, &space, &spec, scenario.file.seed);
-    let optimizer = OnlinePowell::new(space, gait, paper_config())?;
+    // The learner's own seed, apart from the start gait's.
+    let seed = scenario.file.seed ^ 0x1EA2_4E25;
+    let optimizer = OnlineLearner::new(space, gait, spec.learner_spec(), seed)?;
     let master = OptimizingMaster::new(optimizer, FitnessConfig::default())?
         .stop_when_finished(spec.stop_when_converged)
         .adapting_with(genes_from_robot(robot, false));

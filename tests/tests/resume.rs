@@ -25,11 +25,24 @@ fn field(row: &str, i: usize) -> &str {
 
 #[test]
 fn a_killed_master_is_restarted_and_resumes_without_losing_or_repeating_an_evaluation() {
+    killed_master_resumes("");
+}
+
+#[test]
+fn a_killed_master_running_cma_es_resumes_its_learner_from_the_checkpoint() {
+    killed_master_resumes("learner = \"cmaes\"\n");
+}
+
+/// Kills the master of a run whose `[optimizer]` section ends with `learner`, and checks that
+/// the restarted master went on where the uninterrupted one would have.
+fn killed_master_resumes(learner: &str) {
     let mut sandbox = Sandbox::new();
     let scenario = sandbox.scenario(
         "resume",
         "snake",
-        "duration = 90.0\nseed = 2\ndeadline = 0.3\n[optimizer]\nstart = \"random\"\n",
+        &format!(
+            "duration = 90.0\nseed = 2\ndeadline = 0.3\n[optimizer]\nstart = \"random\"\n{learner}"
+        ),
     );
     let s = scenario.to_str().expect("utf-8");
     let (one, many) = (sandbox.path("optimize"), sandbox.path("run"));

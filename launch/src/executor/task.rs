@@ -19,6 +19,8 @@ pub enum TaskKind {
     LinkSweepPowell,
     /// One run of `yamor experiment sensitivity` (OUT/sensitivity.toml).
     Sensitivity,
+    /// One run of `yamor experiment learners` (OUT/learners.toml).
+    Learners,
     /// A batch of genomes of one generation of `yamor evolve` (OUT/spec.toml and
     /// OUT/slurm/generation-NNN/genomes.postcard).
     Evolve,
@@ -87,6 +89,11 @@ pub fn run(
         }
         TaskKind::Sensitivity => {
             let work = crate::experiment::sensitivity::work::SensitivityWork::load(&out)
+                .map_err(|e| TaskError::Load(e.to_string()))?;
+            run_one(&work, index)
+        }
+        TaskKind::Learners => {
+            let work = crate::experiment::learners::work::LearnersWork::load(&out)
                 .map_err(|e| TaskError::Load(e.to_string()))?;
             run_one(&work, index)
         }

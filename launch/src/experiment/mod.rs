@@ -3,7 +3,8 @@
 //! - `yamor experiment link-sweep`, the CPG and the gait under emulated Bluetooth latency and loss;
 //! - `yamor experiment table2` ([`table2`]), the paper's Table II and its figures;
 //! - `yamor experiment sensitivity` ([`sensitivity`]), Table II's rows over a grid of world
-//!   parameters, with heatmaps ([`heatmap`]).
+//!   parameters, with heatmaps ([`heatmap`]);
+//! - `yamor experiment learners` ([`learners`]), Table II's rows for every online learner.
 //!
 //! The link sweep:
 //! - [`sweep`]: the sweep file, its grid of link settings, and its runs as an executor's work
@@ -17,6 +18,7 @@
 pub mod cell;
 pub mod heatmap;
 pub mod jobs;
+pub mod learners;
 pub mod lines;
 pub mod metrics;
 pub mod output;

@@ -125,6 +125,7 @@ fn scenario(sweep: &Sweep, spec: &PowellSpec, run: &PowellRun) -> Result<Scenari
             start: run.start,
             symmetric: true,
             stop_when_converged: false,
+            ..OptimizerSpec::default()
         }),
         faults: None,
         link: Some(LinkSection {

@@ -165,6 +165,11 @@ impl OnlinePowell {
         self.powell.bounds()
     }
 
+    /// The space, the start gait and Powell's state ([`super::OnlineLearner`] runs them).
+    pub fn into_parts(self) -> (ParameterSpace, Vec<(f64, f64)>, Powell) {
+        (self.space, self.base, self.powell)
+    }
+
     fn candidate(&self, vector: Vec<f64>) -> Candidate {
         let gait = self.space.apply_checked(&vector, &self.base);
         Candidate { vector, gait }

@@ -18,6 +18,7 @@
 //! ```
 
 mod error;
+mod learner;
 mod link;
 mod range;
 mod terrain;
@@ -25,6 +26,9 @@ mod timing;
 mod world;
 
 pub use error::ScenarioError;
+pub use learner::{
+    CmaesSettings, LearnerKind, LearnerSettingError, LearnerSpec, MAX_REEVALUATION, SpsaSettings,
+};
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
 pub use range::{Range, WorldSectionError};
 pub use terrain::{
@@ -120,7 +124,7 @@ pub enum OptimizerStart {
 }
 
 /// The `[optimizer]` section of a scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OptimizerSpec {
     /// Random start (default) or the robot file's gait.
@@ -133,6 +137,40 @@ pub struct OptimizerSpec {
     /// walking the best gait until `duration` (default true).
     #[serde(default = "yes")]
     pub stop_when_converged: bool,
+    /// The online learner (default Powell's method, the paper's; see [`LearnerKind`]).
+    #[serde(default, skip_serializing_if = "LearnerKind::is_powell")]
+    pub learner: LearnerKind,
+    /// CMA-ES's settings (`[optimizer.cmaes]`, only with `learner = "cmaes"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cmaes: Option<CmaesSettings>,
+    /// SPSA's settings (`[optimizer.spsa]`, only with `learner = "spsa"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spsa: Option<SpsaSettings>,
+}
+
+impl Default for OptimizerSpec {
+    /// A random start, symmetric, ending when the learner stops, Powell's method.
+    fn default() -> OptimizerSpec {
+        OptimizerSpec {
+            start: OptimizerStart::Random,
+            symmetric: true,
+            stop_when_converged: true,
+            learner: LearnerKind::Powell,
+            cmaes: None,
+            spsa: None,
+        }
+    }
+}
+
+impl OptimizerSpec {
+    /// The learner and its settings.
+    pub fn learner_spec(&self) -> LearnerSpec {
+        LearnerSpec {
+            learner: self.learner,
+            cmaes: self.cmaes,
+            spsa: self.spsa,
+        }
+    }
 }
 
 fn yes() -> bool {
@@ -272,6 +310,12 @@ impl Scenario {
             if !c.phase.is_finite() {
                 return Err(field("change.phase", at("not a finite number")));
             }
+        }
+        if let Some(optimizer) = &file.optimizer {
+            optimizer
+                .learner_spec()
+                .validate()
+                .map_err(|(name, problem)| field(name, problem))?;
         }
         if file.optimizer.is_some() && !file.changes.is_empty() {
             return Err(field(

@@ -267,3 +267,51 @@ fn bad_firmware_and_clocks_sections_name_the_field() {
         assert!(e.contains(needle) && e.contains("s.toml"), "{text}: {e}");
     }
 }
+
+#[test]
+fn an_unknown_learner_or_a_learner_setting_out_of_range_is_refused_with_the_field_named() {
+    let base = "robot = \"bot.toml\"\nduration = 10.0\n[optimizer]\n";
+    let cases = [
+        ("learner = \"annealing\"\n", "learner"),
+        ("learner = \"distributed\"\n", "'optimizer.learner'"),
+        (
+            "learner = \"cmaes\"\n[optimizer.cmaes]\nsigma = 2.0\n",
+            "'optimizer.cmaes.sigma'",
+        ),
+        (
+            "learner = \"cmaes\"\n[optimizer.cmaes]\npopulation = 2\n",
+            "'optimizer.cmaes.population'",
+        ),
+        (
+            "learner = \"spsa\"\n[optimizer.spsa]\nreevaluation = 0\n",
+            "'optimizer.spsa.reevaluation'",
+        ),
+        (
+            "learner = \"spsa\"\n[optimizer.spsa]\ngain = -1.0\n",
+            "'optimizer.spsa.gain'",
+        ),
+        ("[optimizer.spsa]\ngain = 1.0\n", "'optimizer.spsa'"),
+        (
+            "learner = \"cmaes\"\n[optimizer.cmaes]\nsigmaa = 0.2\n",
+            "sigmaa",
+        ),
+    ];
+    for (extra, named) in cases {
+        let e = load(&format!("{base}{extra}")).expect_err(extra);
+        assert!(e.to_string().contains(named), "{extra}: {e}");
+    }
+    let s = load(&format!(
+        "{base}learner = \"spsa\"\n[optimizer.spsa]\ngain = 1.5\n"
+    ))
+    .expect("valid");
+    let spec = s.file.optimizer.expect("an optimizer").learner_spec();
+    assert_eq!(spec.learner, LearnerKind::Spsa);
+    assert_eq!(spec.spsa.map(|s| s.gain), Some(1.5));
+    assert_eq!(spec.spsa.map(|s| s.reevaluation), Some(4), "the default k");
+    let powell = load(base).expect("valid");
+    assert_eq!(
+        powell.file.optimizer.expect("an optimizer").learner,
+        LearnerKind::Powell,
+        "Powell's method is the default"
+    );
+}

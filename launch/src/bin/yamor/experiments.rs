@@ -1,4 +1,4 @@
-//! The experiments: `yamor experiment link-sweep | table2 | sensitivity`, and `yamor task`, one
+//! The experiments: `yamor experiment link-sweep | table2 | sensitivity | learners`, and `yamor task`, one
 //! run of an experiment in its own process (what Slurm's array tasks run).
 
 use anyhow::{Context, Result, bail};
@@ -154,6 +154,34 @@ pub(crate) fn sensitivity(args: launch::cli::SensitivityArgs) -> Result<()> {
     println!(
         "{} cells, {} runs in {:.0} s wall ({simulated:.0} simulated minutes); runs.csv, \
          cells.csv, report.md and the heatmaps in {}",
+        runs.len(),
+        runs.iter().map(Vec::len).sum::<usize>(),
+        started.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(())
+}
+
+pub(crate) fn learners(args: launch::cli::LearnersArgs) -> Result<()> {
+    use launch::experiment::learners::{Learners, run_learners};
+    let context = || format!("yamor experiment learners {}", args.file.display());
+    let learners = Learners::load(&args.file)
+        .and_then(|l| l.with(args.seeds, args.minutes))
+        .with_context(context)?;
+    let (out, resume) = out_dir(args.resume, args.out, "learners");
+    let jobs = jobs_or_cores(args.jobs)?;
+    let (file_kind, file_slurm) = (learners.file.executor, learners.file.slurm.as_ref());
+    let executor = executor(file_kind, file_slurm, &args.executor, jobs).with_context(context)?;
+    let started = std::time::Instant::now();
+    let progress = runs_bar("learners");
+    let how = (resume, args.report_only);
+    let runs = run_learners(&learners, &out, &executor, how, progress.bar());
+    progress.finish();
+    let runs = runs.with_context(context)?;
+    let simulated: f64 = runs.iter().flatten().map(|r| r.summary.minutes).sum();
+    println!(
+        "{} cells, {} runs in {:.0} s wall ({simulated:.0} simulated minutes); learners.md, \
+         learners.csv, runs.csv and the plots in {}",
         runs.len(),
         runs.iter().map(Vec::len).sum::<usize>(),
         started.elapsed().as_secs_f64(),

@@ -31,6 +31,7 @@ fn main() -> std::process::ExitCode {
         Command::Experiment(ExperimentCommand::LinkSweep(args)) => experiments::link_sweep(args),
         Command::Experiment(ExperimentCommand::Table2(args)) => experiments::table2(args),
         Command::Experiment(ExperimentCommand::Sensitivity(args)) => experiments::sensitivity(args),
+        Command::Experiment(ExperimentCommand::Learners(args)) => experiments::learners(args),
         Command::Task(args) => experiments::task(args),
     };
     match result {

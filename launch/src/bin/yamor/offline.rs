@@ -128,6 +128,7 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
             start: OptimizerStart::Random,
             symmetric: true,
             stop_when_converged: false,
+            ..OptimizerSpec::default()
         });
         let report = bench::bench_processes(&scenario, &args.robot)?;
         println!("{}", bench::OptimizationBenchReport(report));

@@ -383,6 +383,7 @@ impl Sensitivity {
                 keep_telemetry: false,
                 world: Some(world),
                 firmware: None,
+                learner: None,
                 executor: None,
                 slurm: None,
             };

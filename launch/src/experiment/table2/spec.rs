@@ -96,6 +96,10 @@ pub struct Table2File {
     /// paper's; `extrapolate-synced` gives the table as measured before the policies existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub firmware: Option<protocol::scenario::FirmwareSection>,
+    /// The online learner of every run and its settings (absent: Powell's method, the paper's;
+    /// `yamor experiment learners` sets it per cell).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learner: Option<protocol::scenario::LearnerSpec>,
     /// Where the runs are executed (`--executor` overrides it); not part of the table as run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub executor: Option<ExecutorKind>,
@@ -256,6 +260,9 @@ impl Table2 {
             },
             symmetric: true,
             stop_when_converged: true,
+            learner: self.file.learner.unwrap_or_default().learner,
+            cmaes: self.file.learner.and_then(|l| l.cmaes),
+            spsa: self.file.learner.and_then(|l| l.spsa),
         });
         if row == Row::Failure {
             file.faults = Some(FaultsSpec {
