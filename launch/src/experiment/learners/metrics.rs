@@ -57,3 +57,83 @@ pub fn stuck_share(runs: &[&RunOutcome], best: f64) -> Option<f64> {
         .count();
     Some(stuck as f64 / runs.len() as f64)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::table2::Row;
+    use master_node::setup::OptimizationSummary;
+    use master_node::{EvaluationRecord, IterationRecord};
+
+    /// Ticks of `minutes` simulated minutes.
+    fn at(minutes: f64) -> u64 {
+        (minutes * 60.0 / TICK).round() as u64
+    }
+
+    /// A run whose incumbent is `initial` after its first evaluation (ended at minute 0.1) and
+    /// then `(minute, speed)` after each iteration; its final speed `last`.
+    fn run(initial: f64, iterations: &[(f64, f64)], last: f64) -> RunOutcome {
+        let evaluation = |index, ended| EvaluationRecord {
+            index,
+            started: 0,
+            ended,
+            iteration: 0,
+            line: None,
+            vector: Vec::new(),
+            estimates: Vec::new(),
+            fitness: initial,
+            settled: true,
+            best: initial,
+        };
+        RunOutcome {
+            row: Row::Random,
+            seed: 1,
+            dir: Default::default(),
+            summary: OptimizationSummary {
+                initial_speed: initial,
+                speed_after_powell: last,
+                minutes: 20.0,
+                fitness_evaluations: iterations.len() + 1,
+                powell_iterations: iterations.len(),
+                converged: false,
+                parameters: 12,
+            },
+            evaluations: vec![evaluation(0, at(0.1))],
+            iterations: iterations
+                .iter()
+                .enumerate()
+                .map(|(i, &(minute, speed))| IterationRecord {
+                    iteration: i + 1,
+                    ended: at(minute),
+                    evaluations: i + 2,
+                    speed_start: initial,
+                    speed_end: speed,
+                    best: speed,
+                })
+                .collect(),
+            segment_start: 0,
+            parameters: Vec::new(),
+            wall: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_minutes_to_ninety_percent_are_those_of_the_first_iteration_that_reached_it() {
+        // Final 0.1 m/s: 90 % is 0.09, first reached at minute 7 (0.095), not at minute 12.
+        let r = run(0.01, &[(3.0, 0.05), (7.0, 0.095), (9.0, 0.08), (12.0, 0.1)], 0.1);
+        let minutes = minutes_to(&r, NEAR_FINAL).expect("a positive final speed");
+        assert!((minutes - 7.0).abs() < 1e-9, "{minutes}");
+        // An initial gait already near its final speed: at its first evaluation's end.
+        let r = run(0.1, &[(3.0, 0.1)], 0.1);
+        assert!((minutes_to(&r, NEAR_FINAL).expect("positive") - 0.1).abs() < 1e-9);
+        assert!(minutes_to(&run(0.0, &[], 0.0), NEAR_FINAL).is_none());
+    }
+
+    #[test]
+    fn a_run_is_stuck_below_half_the_best() {
+        let runs = [run(0.0, &[], 0.04), run(0.0, &[], 0.05), run(0.0, &[], 0.1)];
+        let refs: Vec<&RunOutcome> = runs.iter().collect();
+        assert_eq!(stuck_share(&refs, 0.1), Some(1.0 / 3.0));
+        assert_eq!(stuck_share(&[], 0.1), None);
+    }
+}
