@@ -1,5 +1,5 @@
 use super::*;
-use crate::optimize::{Gene, GeneKind, ParameterSpace, paper_config};
+use crate::optimize::{Gene, GeneKind, OnlinePowell, ParameterSpace, paper_config};
 
 /// A stand-in for the robot: its speed, m/s, as a function of module 0's E and module 1's phi,
 /// best (0.3 m/s) at E = 0.5, phi = 2.0.
