@@ -247,11 +247,23 @@ fn physics_summary(dir: &std::path::Path) -> physics_server::summary::Summary {
 
 #[test]
 fn in_process_and_multi_process_optimisation_make_the_same_evaluations() {
+    same_evaluations_in_process_and_as_processes("");
+}
+
+#[test]
+fn in_process_and_multi_process_spsa_and_cma_es_make_the_same_evaluations() {
+    same_evaluations_in_process_and_as_processes("learner = \"spsa\"\n");
+    same_evaluations_in_process_and_as_processes("learner = \"cmaes\"\n");
+}
+
+/// `yamor optimize` and `yamor run` of a scenario whose `[optimizer]` ends with `learner` write
+/// the same evaluations, telemetry, poses and summary.
+fn same_evaluations_in_process_and_as_processes(learner: &str) {
     let mut sandbox = Sandbox::new();
     let scenario = sandbox.scenario(
         "opt",
         "snake",
-        "duration = 40.0\nseed = 2\n[optimizer]\nstart = \"random\"\n",
+        &format!("duration = 40.0\nseed = 2\n[optimizer]\nstart = \"random\"\n{learner}"),
     );
     let s = scenario.to_str().expect("utf-8");
     let (one, many) = (sandbox.path("optimize"), sandbox.path("run"));

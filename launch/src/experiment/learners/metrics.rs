@@ -35,7 +35,7 @@ pub fn incumbent_track(run: &RunOutcome) -> Vec<(f64, f64)> {
 /// or generation.
 pub fn minutes_to(run: &RunOutcome, fraction: f64) -> Option<f64> {
     let target = fraction * run.summary.speed_after_powell;
-    if !(target > 0.0) {
+    if target.is_nan() || target <= 0.0 {
         return None;
     }
     incumbent_track(run)
