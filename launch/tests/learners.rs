@@ -78,8 +78,7 @@ fn the_repository_file_is_the_full_design_of_three_learners_on_two_robots() {
             assert_eq!(scenario.file.seed, 3);
         }
     }
-    let reduced =
-        Learners::load(&repo().join("experiments/learners-reduced.toml")).expect("valid");
+    let reduced = Learners::load(&repo().join("experiments/learners-reduced.toml")).expect("valid");
     assert_eq!(reduced.file.rows, vec![Row::Random]);
 }
 
@@ -91,8 +90,14 @@ fn bad_files_are_refused_with_the_field_named() {
         ("learners = [\"powell\", \"powell\"]", "'learners'"),
         ("learners = []", "'learners'"),
         ("learners = [\"distributed\"]", "'learners'"),
-        ("learners = [\"cmaes\"]\n[cmaes]\nsigma = 5.0", "'cmaes.sigma'"),
-        ("learners = [\"spsa\"]\n[spsa]\nmax_step = 0.0", "'spsa.max_step'"),
+        (
+            "learners = [\"cmaes\"]\n[cmaes]\nsigma = 5.0",
+            "'cmaes.sigma'",
+        ),
+        (
+            "learners = [\"spsa\"]\n[spsa]\nmax_step = 0.0",
+            "'spsa.max_step'",
+        ),
         ("rows = [\"random\", \"random\"]", "'rows'"),
         ("seeds = 0", "'seeds'"),
         ("learner = \"cmaes\"", "learner"),
@@ -141,7 +146,10 @@ fn every_learner_runs_the_same_rows_and_budget_and_a_resume_keeps_what_ended() {
     }
     let report = std::fs::read_to_string(out.join("learners.md")).expect("report");
     for name in ["powell", "cmaes", "spsa"] {
-        assert!(report.contains(&format!("| Random | {name} | 1 |")), "{report}");
+        assert!(
+            report.contains(&format!("| Random | {name} | 1 |")),
+            "{report}"
+        );
     }
     // Refused without --resume; resumed, a finished run is kept and a killed one is run again.
     let err = run(&learners, &out, (false, false)).expect_err("exists");

@@ -88,12 +88,12 @@ pub fn run(
             run_one(&work, index)
         }
         TaskKind::Sensitivity => {
-            let work = crate::experiment::sensitivity::work::SensitivityWork::load(&out)
+            let (_, work) = crate::experiment::sensitivity::work::load(&out)
                 .map_err(|e| TaskError::Load(e.to_string()))?;
             run_one(&work, index)
         }
         TaskKind::Learners => {
-            let work = crate::experiment::learners::work::LearnersWork::load(&out)
+            let (_, work) = crate::experiment::learners::work::load(&out)
                 .map_err(|e| TaskError::Load(e.to_string()))?;
             run_one(&work, index)
         }

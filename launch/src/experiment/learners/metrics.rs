@@ -120,7 +120,11 @@ mod tests {
     #[test]
     fn the_minutes_to_ninety_percent_are_those_of_the_first_iteration_that_reached_it() {
         // Final 0.1 m/s: 90 % is 0.09, first reached at minute 7 (0.095), not at minute 12.
-        let r = run(0.01, &[(3.0, 0.05), (7.0, 0.095), (9.0, 0.08), (12.0, 0.1)], 0.1);
+        let r = run(
+            0.01,
+            &[(3.0, 0.05), (7.0, 0.095), (9.0, 0.08), (12.0, 0.1)],
+            0.1,
+        );
         let minutes = minutes_to(&r, NEAR_FINAL).expect("a positive final speed");
         assert!((minutes - 7.0).abs() < 1e-9, "{minutes}");
         // An initial gait already near its final speed: at its first evaluation's end.

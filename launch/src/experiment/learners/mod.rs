@@ -16,11 +16,12 @@ pub mod work;
 pub use spec::{Learners, LearnersFile};
 
 use crate::executor::{Executor, ExecutorError, TaskResult, Work, shard};
-use crate::experiment::table2::{Row, RunOutcome, Table2Error, run::run_dir};
+use crate::experiment::table2::cells::CellsWork;
+use crate::experiment::table2::{RunOutcome, Table2Error};
 use crate::plot::PlotError;
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
-use work::{LearnersWork, SPEC};
+use work::SPEC;
 
 /// `yamor experiment learners` failed.
 #[derive(Debug, thiserror::Error)]
@@ -117,12 +118,12 @@ pub fn run_learners(
         }
     }
     // Every executor runs the comparison as the tasks load it: from the copy.
-    let work = LearnersWork::load(out)?;
+    let (as_run, work) = work::load(out)?;
     if report_only {
         let results = (0..work.tasks.len())
             .map(|i| shard::complete::<RunOutcome>(&work.shard(i)).map(Ok))
             .collect();
-        return write_outputs(&work, results, out);
+        return write_outputs(&as_run, &work, results, out);
     }
     tracing::info!(
         cells = work.cells.len(),
@@ -133,33 +134,18 @@ pub fn run_learners(
     );
     let results = executor.run(&work, progress)?;
     progress.finish_and_clear();
-    write_outputs(&work, results.into_iter().map(Some).collect(), out)
+    write_outputs(&as_run, &work, results.into_iter().map(Some).collect(), out)
 }
 
 /// Writes the CSVs, the report and the plots from every task's result (`None`: not complete).
 fn write_outputs(
-    work: &LearnersWork,
+    learners: &Learners,
+    work: &CellsWork,
     results: Vec<Option<TaskResult<RunOutcome>>>,
     out: &Path,
 ) -> Result<CellRuns, LearnersError> {
-    let mut runs: CellRuns = vec![Vec::new(); work.cells.len()];
-    let mut failed = Vec::new();
-    let mut pending = 0;
-    for (result, &(cell, i)) in results.into_iter().zip(&work.tasks) {
-        match result {
-            None => pending += 1,
-            Some(Ok(mut run)) => {
-                let (row, seed) = work.cells[cell].runs[i];
-                run.dir = run_dir(&work.cells[cell].out, row, seed);
-                runs[cell].push(run);
-            }
-            Some(Err(e)) => failed.push(format!("{}: {e}", work.learners.cells[cell].name)),
-        }
-    }
-    for cell in &mut runs {
-        cell.sort_by_key(|r| (Row::ALL.iter().position(|&row| row == r.row), r.seed));
-    }
-    let learners = &work.learners;
+    let gathered = work.gather(results);
+    let (runs, failed, pending) = (gathered.runs, gathered.failed, gathered.pending);
     output::write_runs_csv(learners, &runs, out)?;
     output::write_learners_csv(learners, &runs, out)?;
     output::write_report(learners, &runs, (&failed, pending), out)?;

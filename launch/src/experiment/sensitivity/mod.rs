@@ -17,11 +17,12 @@ pub mod work;
 pub use spec::{Sensitivity, SensitivityFile, WorldField};
 
 use crate::executor::{Executor, ExecutorError, TaskResult, Work, shard};
-use crate::experiment::table2::{Row, RunOutcome, Table2Error, run::run_dir};
+use crate::experiment::table2::cells::CellsWork;
+use crate::experiment::table2::{RunOutcome, Table2Error};
 use crate::plot::PlotError;
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
-use work::{SPEC, SensitivityWork};
+use work::SPEC;
 
 /// `yamor experiment sensitivity` failed.
 #[derive(Debug, thiserror::Error)]
@@ -117,7 +118,7 @@ pub fn run_sensitivity(
         }
     }
     // Every executor runs the grid as the tasks load it: from the copy.
-    let work = SensitivityWork::load(out)?;
+    let (_, work) = work::load(out)?;
     if report_only {
         // The runs whose shards hold a result, the others missing (as a grid still running or
         // stopped leaves them).
@@ -142,27 +143,12 @@ pub fn run_sensitivity(
 /// yet).
 fn write_outputs(
     grid: &Sensitivity,
-    work: &SensitivityWork,
+    work: &CellsWork,
     results: Vec<Option<TaskResult<RunOutcome>>>,
     out: &Path,
 ) -> Result<GridRuns, SensitivityError> {
-    let mut runs: GridRuns = vec![Vec::new(); work.cells.len()];
-    let mut failed = Vec::new();
-    let mut pending = 0;
-    for (result, &(cell, i)) in results.into_iter().zip(&work.tasks) {
-        match result {
-            None => pending += 1,
-            Some(Ok(mut run)) => {
-                let (row, seed) = work.cells[cell].runs[i];
-                run.dir = run_dir(&work.cells[cell].out, row, seed);
-                runs[cell].push(run);
-            }
-            Some(Err(e)) => failed.push(format!("{}: {e}", work.grid.cells[cell].name)),
-        }
-    }
-    for cell in &mut runs {
-        cell.sort_by_key(|r| (Row::ALL.iter().position(|&row| row == r.row), r.seed));
-    }
+    let gathered = work.gather(results);
+    let (runs, failed, pending) = (gathered.runs, gathered.failed, gathered.pending);
     output::write_runs_csv(grid, &runs, out)?;
     output::write_cells_csv(grid, &runs, out)?;
     output::write_report(grid, &runs, (&failed, pending), out)?;

@@ -7,8 +7,10 @@
 //! - [`run`]: one run and what it measured; [`work`]: the runs as an executor's work;
 //! - [`table`]: the statistics, `table2.md`, `table2.csv` and `runs.csv`;
 //! - [`paper`]: the paper's numbers;
-//! - [`figures`]: Fig. 5, Fig. 6 and Fig. 4 as PNG and SVG.
+//! - [`figures`]: Fig. 5, Fig. 6 and Fig. 4 as PNG and SVG;
+//! - [`cells`]: several tables as one executor's work (sensitivity, learners).
 
+pub mod cells;
 pub mod figures;
 pub mod paper;
 pub mod run;
