@@ -118,12 +118,12 @@ pub fn run_learners(
         }
     }
     // Every executor runs the comparison as the tasks load it: from the copy.
-    let (as_run, work) = work::load(out)?;
+    let (_, work) = work::load(out)?;
     if report_only {
         let results = (0..work.tasks.len())
             .map(|i| shard::complete::<RunOutcome>(&work.shard(i)).map(Ok))
             .collect();
-        return write_outputs(&as_run, &work, results, out);
+        return write_outputs(learners, &work, results, out);
     }
     tracing::info!(
         cells = work.cells.len(),
@@ -134,7 +134,12 @@ pub fn run_learners(
     );
     let results = executor.run(&work, progress)?;
     progress.finish_and_clear();
-    write_outputs(&as_run, &work, results.into_iter().map(Some).collect(), out)
+    write_outputs(
+        learners,
+        &work,
+        results.into_iter().map(Some).collect(),
+        out,
+    )
 }
 
 /// Writes the CSVs, the report and the plots from every task's result (`None`: not complete).
