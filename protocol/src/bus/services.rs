@@ -109,9 +109,15 @@ impl BusError {
     }
 }
 
-/// The iceoryx2 configuration of `domain`: its prefix and root.
+/// The iceoryx2 configuration of `domain`: its prefix and root, and none of iceoryx2's own
+/// removal of dead nodes (by default a node's creation and destruction, and a service's opening,
+/// remove every dead node they find): only the physics server removes them, explicitly
+/// ([`remove_dead_nodes`]), once it has seen them dead (docs/model.md, "Faults").
 fn domain_config(domain: &BusDomain) -> Result<Config, BusError> {
     let mut config = Config::default();
+    config.global.node.cleanup_dead_nodes_on_creation = false;
+    config.global.node.cleanup_dead_nodes_on_destruction = false;
+    config.global.service.cleanup_dead_nodes_on_open = false;
     config.global.prefix = FileName::new(domain.prefix.as_bytes())
         .map_err(|e| BusError::domain(format!("prefix '{}'", domain.prefix), e))?;
     let root = domain.root.to_string_lossy();
