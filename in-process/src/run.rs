@@ -13,6 +13,7 @@ use physics_server::BuildError;
 use physics_server::faults::FaultLog;
 use physics_server::records::{RecordsError, TickRecords};
 use physics_server::summary::{Summary, TrackRecorder};
+use protocol::names::ProcessName;
 use protocol::run_files::RunFile;
 use protocol::scenario::Scenario;
 use std::path::Path;
@@ -147,7 +148,17 @@ fn simulate(
     tick_records.finish()?;
     let end = sim.world().root_pose().position;
     let wall = started.elapsed().as_secs_f64();
-    let summary = Summary::new(&sim.robot().name, config.seed, ran, track.track(end), wall);
+    // Every process's rejected messages, named as `yamor run`'s processes report them: in one
+    // process nothing crosses a bus, so only the firmware's refusals (a parameter out of range,
+    // a non-finite state) count.
+    let mut rejected = protocol::rejections::Rejections::new();
+    rejected.insert(ProcessName::PhysicsServer.to_string(), 0);
+    rejected.insert(ProcessName::Master.to_string(), 0);
+    for m in 0..sim.robot().len() {
+        rejected.insert(ProcessName::Module(m).to_string(), sim.cpg().rejected(m));
+    }
+    let summary = Summary::new(&sim.robot().name, config.seed, ran, track.track(end), wall)
+        .with_rejections(rejected);
     summary.write(dir.path())?;
     sim.broadcast().write(dir.path())?;
     if let Some(e) = sim.master_error() {

@@ -54,6 +54,8 @@ pub enum RunError {
     #[error("the run ended without a summary: {0}")]
     NoSummary(protocol::run_files::RecordError),
     #[error(transparent)]
+    Summary(protocol::run_files::RecordError),
+    #[error(transparent)]
     WorldFigure(#[from] crate::world_figure::WorldFigureError),
 }
 
@@ -216,7 +218,11 @@ fn supervise_run(
             log,
         });
     }
-    let summary = summary.map_err(RunError::NoSummary)?;
+    // Every process has ended: their counts of rejected messages join the server's summary.
+    let summary = summary
+        .map_err(RunError::NoSummary)?
+        .with_rejections(protocol::rejections::read(dir.path()));
+    summary.write(dir.path()).map_err(RunError::Summary)?;
     crate::world_figure::write(dir.path())?;
     Ok(RunResult { summary, outcome })
 }

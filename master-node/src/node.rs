@@ -29,6 +29,7 @@ use protocol::bus::{
 use protocol::fault::FailedSet;
 use protocol::message::{ParameterMessage, Tick};
 use protocol::names::{ProcessName, Sender};
+use protocol::rejections;
 use protocol::run_files::RunFile;
 use protocol::scenario::Scenario;
 use std::path::PathBuf;
@@ -122,6 +123,7 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
     let topology = bus.topology_publisher()?;
     let mut topology_log = TopologyLog::new(dir);
     let mut report = MasterReport::default();
+    let me = ProcessName::Master.to_string();
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
         let modules = (tick.modules as usize).min(tick.acks.len());
@@ -135,6 +137,9 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
             tracing::error!(tick = k, "the scenario kills the master now");
             if let Err(e) = master.deaths().save(dir) {
                 tracing::error!("cannot count the death in {DEATHS_FILE}: {e}");
+            }
+            if let Err(e) = rejections::add(dir, &me, barrier.rejected()) {
+                tracing::error!("cannot count the rejected messages: {e}");
             }
             // SAFETY: raise(3) of SIGKILL on this process: the scheduled, real death.
             unsafe { libc::raise(libc::SIGKILL) };
@@ -175,6 +180,7 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
         report.ticks += 1;
     }
     report.rejected = barrier.rejected();
+    rejections::add(dir, &me, report.rejected)?;
     report.resends = master.resends();
     records.finish(master.logic())?;
     master.broadcast().write(dir)?;

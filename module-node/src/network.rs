@@ -30,6 +30,8 @@ pub struct CpgNetwork {
     firmwares: Vec<Firmware>,
     /// Whether each module's process is dead.
     dead: Vec<bool>,
+    /// Messages rejected by each module's earlier firmwares (processes before a restart).
+    retired_rejected: Vec<u64>,
     inboxes: Vec<ModuleInbox>,
     outbound: Vec<Outbound>,
     next_tick: Tick,
@@ -74,6 +76,7 @@ impl CpgNetwork {
             inboxes: (0..n).map(|i| ModuleInbox::new(&robot, i, links)).collect(),
             outbound: Vec::with_capacity(n),
             dead: vec![false; n],
+            retired_rejected: vec![0; n],
             latest_vector: None,
             latest_topology: None,
             firmwares,
@@ -94,6 +97,13 @@ impl CpgNetwork {
     /// The inboxes (and their links' counts), by module index.
     pub fn inboxes(&self) -> &[ModuleInbox] {
         &self.inboxes
+    }
+
+    /// Messages module `module` rejected over the run, by every process of it (as each module
+    /// process of `yamor run` reports them: `protocol::rejections`).
+    pub fn rejected(&self, module: ModuleIndex) -> u64 {
+        self.retired_rejected.get(module).copied().unwrap_or(0)
+            + self.firmwares.get(module).map_or(0, Firmware::rejected)
     }
 
     /// Whether module `module`'s process is dead.
@@ -162,6 +172,7 @@ impl CpgNetwork {
         let Some(fw) = Firmware::for_robot(&self.robot, module, self.seed, &self.timing) else {
             return;
         };
+        self.retired_rejected[module] += self.firmwares[module].rejected();
         self.firmwares[module] = fw.starting_at(self.next_tick);
         self.dead[module] = false;
         let mut history = BusHistory::default();

@@ -20,6 +20,7 @@ use protocol::bus::{
 };
 use protocol::fault::FailedSet;
 use protocol::names::{ProcessName, Sender};
+use protocol::rejections;
 use protocol::run_files::RunFile;
 use protocol::scenario::{Scenario, ScenarioError};
 use std::path::PathBuf;
@@ -52,6 +53,8 @@ pub enum ModuleError {
     Bus(#[from] BusError),
     #[error(transparent)]
     Tick(#[from] TickError),
+    #[error(transparent)]
+    Record(#[from] protocol::run_files::RecordError),
 }
 
 /// What a module process did.
@@ -83,14 +86,21 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let topology = bus.topology_subscriber()?;
 
     let mut report = ModuleReport::default();
-    let mut reject = |why: Rejected| {
-        report.rejected += 1;
+    let me_name = ProcessName::Module(me).to_string();
+    // Messages the bus brought that this process refused (the firmware counts its own).
+    let refused = std::cell::Cell::new(0u64);
+    let reject = |why: Rejected| {
+        refused.set(refused.get() + 1);
         tracing::warn!(%why, "message rejected");
     };
     while let Some(tick) = barrier.next_tick(stop)? {
         let k = tick.header.tick;
         if session.begin(k) == Begin::Die {
             tracing::error!(tick = k, "the scenario kills this module now");
+            let rejected = refused.get() + session.firmware().rejected() + barrier.rejected();
+            if let Err(e) = rejections::add(&options.run_dir, &me_name, rejected) {
+                tracing::error!("cannot count the rejected messages: {e}");
+            }
             // SAFETY: raise(3) of SIGKILL on this process: the scheduled, real death.
             unsafe { libc::raise(libc::SIGKILL) };
         }
@@ -151,7 +161,8 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         barrier.answer(k, AnswerKind::Setpoint, out.setpoint)?;
         report.ticks += 1;
     }
-    report.rejected += session.firmware().rejected() + barrier.rejected();
+    report.rejected = refused.get() + session.firmware().rejected() + barrier.rejected();
+    rejections::add(&options.run_dir, &me_name, report.rejected)?;
     Ok(report)
 }
 

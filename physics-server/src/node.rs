@@ -167,7 +167,10 @@ pub fn run(options: &ServerOptions, stop: &AtomicBool) -> Result<Summary, Server
         pace.elapsed(),
     );
     summary.late_answers = Some(barrier.late());
+    // The server's own count; `yamor run` adds every other process's at the end.
     summary.rejected_messages = Some(rejected);
+    let me = protocol::names::ProcessName::PhysicsServer.to_string();
+    protocol::rejections::add(&options.run_dir, &me, rejected)?;
     if !barrier.dropped().is_empty() {
         let dropped = barrier.dropped().iter().map(|s| s.process().to_string());
         summary.dropped_participants = Some(dropped.collect());

@@ -1,5 +1,6 @@
 //! The summary of a run, as written to `summary.toml` by `yamor sim` and the physics server.
 
+use protocol::rejections::Rejections;
 use protocol::run_files::{RecordError, RunFile};
 use protocol::units::TICK;
 use serde::{Deserialize, Serialize};
@@ -36,7 +37,9 @@ pub struct Summary {
     /// Answers that missed their tick's deadline (multi-process runs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub late_answers: Option<u64>,
-    /// Messages rejected for a wrong protocol version, run id or sender (multi-process runs).
+    /// Messages rejected by every process of the run: a wrong protocol version, run id or
+    /// sender, a malformed payload, a parameter out of range, a non-finite state (the sum of
+    /// [`Summary::rejected`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rejected_messages: Option<u64>,
     /// Lockstep participants that stopped answering and were no longer waited for.
@@ -48,6 +51,10 @@ pub struct Summary {
     /// Real-time mode: 99th percentile of tick start lateness, ms.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tick_jitter_p99_ms: Option<f64>,
+    /// The `[rejected]` table: messages rejected per process (`physics-server`, `master`,
+    /// `module-<n>`), as each reported it (`protocol::rejections`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rejected: Option<Rejections>,
 }
 
 /// Where the root was during a run, for [`Summary::new`].
@@ -112,7 +119,16 @@ impl Summary {
             dropped_participants: None,
             tick_jitter_p50_ms: None,
             tick_jitter_p99_ms: None,
+            rejected: None,
         }
+    }
+
+    /// The summary with every process's rejected messages: the `[rejected]` table, and
+    /// `rejected_messages` their sum.
+    pub fn with_rejections(mut self, rejected: Rejections) -> Summary {
+        self.rejected_messages = Some(rejected.values().sum());
+        self.rejected = Some(rejected);
+        self
     }
 
     /// Writes `summary.toml` into `dir`.

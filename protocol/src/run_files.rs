@@ -52,6 +52,9 @@ pub enum RunFile {
     MasterDeaths,
     /// `logs/`: one log per process, and the supervisor's.
     Logs,
+    /// `rejected/`: each process's count of the messages it rejected, `<process>.toml`, summed
+    /// into `summary.toml` at the end of a run ([`crate::rejections`]).
+    Rejected,
 }
 
 impl RunFile {
@@ -78,6 +81,7 @@ impl RunFile {
             RunFile::MasterCheckpoint => "master.checkpoint",
             RunFile::MasterDeaths => "master.deaths",
             RunFile::Logs => "logs",
+            RunFile::Rejected => "rejected",
         }
     }
 

@@ -1,7 +1,9 @@
 //! Foreign and corrupt bus messages are rejected and counted, never used.
 
 use protocol::Sender;
-use protocol::bus::{Answer, AnswerKind, BellName, Bus, BusDomain, Header, PROTOCOL_VERSION};
+use protocol::bus::{
+    Answer, AnswerKind, BellName, Bus, BusDomain, Header, PROTOCOL_VERSION, TopologyMessage,
+};
 use protocol::message::SetpointMessage;
 use std::time::{Duration, Instant};
 use yamor_tests::{Sandbox, leftovers, run_domain, text};
@@ -88,6 +90,72 @@ fn messages_with_a_wrong_protocol_version_or_run_id_are_rejected_and_counted_nev
     assert!(rejected <= sent, "rejected {rejected} of {sent}");
     // Never used: the telemetry equals the undisturbed in-process run.
     assert_equals_the_sim(&mut sandbox, &s, &run_dir);
+}
+
+/// Forged topologies to the modules (a wrong run id, a wrong protocol version) are refused by
+/// every module that hears them, and `summary.toml` counts them: `rejected_messages` is the sum
+/// over every process, and its `[rejected]` table says which process refused how many.
+#[test]
+fn messages_rejected_by_the_modules_are_counted_in_the_summary_per_process() {
+    let mut sandbox = Sandbox::new();
+    let scenario = sandbox.scenario("forged-topology", "quadruped", "duration = 6.0\nseed = 5\n");
+    let s = scenario.to_str().expect("utf-8").to_string();
+    let run_dir = sandbox.path("run");
+    let yamor = sandbox.spawn(&["run", &s, "--out", run_dir.to_str().expect("utf-8")]);
+    let live = sandbox.wait_for_live_run(13, Duration::from_secs(60));
+    let bus = join(&live, "intruder");
+    let topology = bus.topology_publisher().expect("a topology publisher");
+    let mut sent = 0u64;
+    let until = Instant::now() + Duration::from_secs(2);
+    let mut tick = 0;
+    while Instant::now() < until {
+        let mut wrong_version = Header::new(Sender::Master, live.run_id, tick);
+        wrong_version.version = PROTOCOL_VERSION + 1;
+        let wrong_run = Header::new(Sender::Master, live.run_id ^ 0x5a5a, tick);
+        for header in [wrong_version, wrong_run] {
+            // Every module failed: the robot would stop dead if this were used.
+            let forged = TopologyMessage {
+                header,
+                failed: [u64::MAX, u64::MAX],
+            };
+            if topology.send_copy(forged).is_ok() {
+                sent += 1;
+            }
+        }
+        tick += 1;
+        // A trickle: each module's buffer holds 8 messages and it empties it every tick.
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    drop((topology, bus));
+    let done = sandbox.wait(yamor, Duration::from_secs(240));
+    assert!(done.status.success(), "{}", text(&done));
+    let summary = physics_server::summary::Summary::read(&run_dir).expect("summary");
+    let per_process = summary.rejected.clone().expect("the [rejected] table");
+    let by_modules: u64 = per_process
+        .iter()
+        .filter(|(name, _)| name.starts_with("module-"))
+        .map(|(_, n)| n)
+        .sum();
+    assert!(sent > 0);
+    assert!(by_modules > 0, "no module's rejection counted: {per_process:?}");
+    // Each of the 11 modules hears each forged message at most once.
+    assert!(by_modules <= 11 * sent, "{by_modules} of {sent} sent: {per_process:?}");
+    assert_eq!(per_process.len(), 13, "one count per process: {per_process:?}");
+    assert_eq!(
+        summary.rejected_messages,
+        Some(per_process.values().sum()),
+        "rejected_messages is not the sum of the processes' counts"
+    );
+    // Never used: the telemetry equals the undisturbed in-process run.
+    assert_equals_the_sim(&mut sandbox, &s, &run_dir);
+    // Which, with nothing forged, names the same processes, each with none rejected.
+    let sim = physics_server::summary::Summary::read(&sandbox.path("sim")).expect("summary");
+    let sim_counts = sim.rejected.expect("the in-process [rejected] table");
+    assert!(
+        sim_counts.keys().eq(per_process.keys()) && sim_counts.values().all(|&n| n == 0),
+        "{sim_counts:?} against {per_process:?}"
+    );
+    assert_eq!(sim.rejected_messages, Some(0));
 }
 
 /// A process says hello until it sees its first tick, so the server can get a hello of a
