@@ -393,7 +393,9 @@ pub struct RunArgs {
 /// What every run command may override in a scenario, and where it writes.
 #[derive(Debug, Args)]
 pub struct ScenarioArgs {
-    /// Simulated duration, s (overrides the scenario's).
+    /// Simulated duration, s (overrides the scenario's). Every timed entry the shorter run
+    /// does not reach ([[world.change]], [[change]], [faults] deaths, restarts and kill_master
+    /// at or after it) is left out, with one warning that says how many.
     #[arg(long)]
     pub duration: Option<f64>,
     /// Seed of the oscillators' random initial states (overrides the scenario's).

@@ -47,13 +47,27 @@ pub fn preflight(scenario: &Scenario, file: &Path) -> Result<(), InputError> {
     Ok(())
 }
 
-/// Whether the file at `path` is a scenario (it has a top-level `robot` key). Unreadable or
-/// malformed files count as robot files, whose loader reports the problem.
+/// Whether the file at `path` is a scenario (it has a top-level `robot` key). A file that is
+/// not valid TOML is a scenario if a line before its first table header sets `robot` (so that
+/// its syntax error is called a scenario's, not a robot file's); unreadable files count as robot
+/// files, whose loader reports the problem.
 pub fn is_scenario(path: &Path) -> bool {
-    std::fs::read_to_string(path)
-        .ok()
-        .and_then(|text| text.parse::<toml::Table>().ok())
-        .is_some_and(|table| table.contains_key("robot"))
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return false;
+    };
+    match text.parse::<toml::Table>() {
+        Ok(table) => table.contains_key("robot"),
+        Err(_) => text
+            .lines()
+            .map(str::trim_start)
+            .take_while(|line| !line.starts_with('['))
+            .any(|line| {
+                let key = line.trim_start_matches(['"', '\'']);
+                key.strip_prefix("robot")
+                    .map(|rest| rest.trim_start_matches(['"', '\'']).trim_start())
+                    .is_some_and(|rest| rest.starts_with('='))
+            }),
+    }
 }
 
 /// Overrides from the command line.
@@ -67,7 +81,70 @@ pub struct Overrides {
     pub realtime: bool,
 }
 
-/// Loads a scenario, or a robot file as a scenario (20 s, seed 0 unless overridden).
+/// What [`drop_past`] left out of a scenario: its timed entries at or after the end.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Dropped {
+    /// `[[world.change]]` entries.
+    pub world_changes: usize,
+    /// Scripted `[[change]]` entries.
+    pub changes: usize,
+    /// `[[faults.kill]]` deaths, their restarts and `kill_master` times.
+    pub faults: usize,
+}
+
+impl Dropped {
+    /// "1 world change, 2 scripted changes and 1 fault", or `None` when nothing was dropped.
+    pub fn sentence(&self) -> Option<String> {
+        let parts: Vec<String> = [
+            (self.world_changes, "world change"),
+            (self.changes, "scripted change"),
+            (self.faults, "fault"),
+        ]
+        .iter()
+        .filter(|(n, _)| *n > 0)
+        .map(|(n, what)| format!("{n} {what}{}", if *n == 1 { "" } else { "s" }))
+        .collect();
+        match parts.as_slice() {
+            [] => None,
+            [one] => Some(one.clone()),
+            [init @ .., last] => Some(format!("{} and {last}", init.join(", "))),
+        }
+    }
+}
+
+/// The one rule for every timed entry of a scenario whose duration the command line shortened
+/// to `duration` s: a `[[world.change]]`, a scripted `[[change]]`, a fault's death or restart
+/// and a master death at or after the end is left out, as the shorter run never reaches it (in
+/// the file itself such an entry is refused: there it is a mistake).
+pub fn drop_past(file: &mut protocol::scenario::ScenarioFile, duration: f64) -> Dropped {
+    let within = |t: f64| t < duration;
+    let mut dropped = Dropped::default();
+    let before = file.changes.len();
+    file.changes.retain(|c| within(c.time));
+    dropped.changes = before - file.changes.len();
+    if let Some(world) = file.world.as_mut() {
+        let before = world.changes.len();
+        world.changes.retain(|c| within(c.time));
+        dropped.world_changes = before - world.changes.len();
+    }
+    if let Some(faults) = file.faults.as_mut() {
+        let before = faults.kills.len() + faults.kill_master.len();
+        faults.kills.retain(|k| within(k.time));
+        faults.kill_master.retain(|&t| within(t));
+        dropped.faults = before - faults.kills.len() - faults.kill_master.len();
+        for k in &mut faults.kills {
+            if k.restart.is_some_and(|r| !within(r)) {
+                k.restart = None;
+                dropped.faults += 1;
+            }
+        }
+    }
+    dropped
+}
+
+/// Loads a scenario, or a robot file as a scenario (20 s, seed 0 unless overridden). With a
+/// `--duration` override, [`drop_past`] leaves out the timed entries the run does not reach,
+/// with one warning that says what.
 pub fn load(path: &Path, overrides: Overrides) -> Result<Scenario, InputError> {
     let mut scenario = if is_scenario(path) {
         Scenario::load(path)?
@@ -81,22 +158,9 @@ pub fn load(path: &Path, overrides: Overrides) -> Result<Scenario, InputError> {
             return Err(InputError::Duration(d));
         }
         file.duration = d;
-        // A shorter run simply never reaches the later changes.
-        let before = file.changes.len();
-        file.changes.retain(|c| c.time < d);
-        if file.changes.len() < before {
-            tracing::warn!(
-                dropped = before - file.changes.len(),
-                "--duration {d} s ends the run before some scripted changes"
-            );
-        }
-        // And before some faults.
-        if let Some(faults) = file.faults.as_mut() {
-            faults.kills.retain(|k| k.time < d);
-            for k in &mut faults.kills {
-                k.restart = k.restart.filter(|&r| r < d);
-            }
-            faults.kill_master.retain(|&t| t < d);
+        let dropped = drop_past(&mut file, d);
+        if let Some(what) = dropped.sentence() {
+            tracing::warn!("--duration {d} s ends the run before {what}: left out");
         }
     }
     if let Some(s) = overrides.seed {

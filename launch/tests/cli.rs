@@ -212,3 +212,34 @@ fn sim_refuses_a_bad_duration_by_name() {
         assert!(text(&out).contains("--duration"), "{bad}: {}", text(&out));
     }
 }
+
+#[test]
+fn sim_begins_with_a_line_in_words_not_a_log_line() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out_dir = dir.path().join("run");
+    let robot = repo().join("robots/snake.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_yamor"))
+        .args([
+            "sim",
+            robot.to_str().expect("utf-8"),
+            "--duration",
+            "0.5",
+            "--out",
+            out_dir.to_str().expect("utf-8"),
+        ])
+        .current_dir(dir.path())
+        .env_remove("YAMOR_LOG")
+        .output()
+        .expect("yamor runs");
+    assert!(out.status.success(), "{}", text(&out));
+    let said = String::from_utf8_lossy(&out.stderr).to_string();
+    let first = said.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("sim: robot 'snake' (6 modules) in one process"),
+        "{said}"
+    );
+    assert!(
+        !said.lines().any(|l| l.contains(" INFO ") || l.contains("robot=")),
+        "a log line on stderr: {said}"
+    );
+}

@@ -8,6 +8,7 @@
 //!   ([`names::ProcessName`]), built and read in one place.
 //! - [`units`]: the CPG's fixed constants (paper Table I).
 //! - [`clock`]: module clocks and the firmware's parent-state policy.
+//! - [`quote`]: how errors quote ids, values and TOML syntax errors, short and on one line.
 //! - [`scenario`]: what a run is; [`bus`]: the iceoryx2 bus; [`link`]: the Bluetooth link model.
 
 pub mod atomic;
@@ -22,6 +23,8 @@ pub mod names;
 pub mod pose;
 #[cfg(feature = "bus")]
 pub mod process;
+pub mod quote;
+pub mod rejections;
 pub mod robot;
 pub mod run_files;
 pub mod scenario;

@@ -33,18 +33,9 @@ pub const MIN_ENERGY: f64 = 1e-3;
     "E = {} rad^2 is outside [{MIN_ENERGY}, pi/4]: pi/4 is the paper's largest energy, and below \
      {MIN_ENERGY} the oscillator's equation is too stiff for the integrator (it needs thousands of \
      steps per 10 ms window, and from about 3e-9 it diverges to NaN)",
-    number(*.0)
+    crate::quote::value(*.0)
 )]
 pub struct EnergyOutOfRange(pub f64);
-
-/// A number as a reader wants it: plain when ordinary, in exponent form when tiny or huge.
-fn number(value: f64) -> String {
-    if value != 0.0 && value.is_finite() && !(1e-3..1e6).contains(&value.abs()) {
-        format!("{value:e}")
-    } else {
-        format!("{value}")
-    }
-}
 
 /// Checks that `energy` is a finite E in `[MIN_ENERGY, MAX_ENERGY]`.
 pub fn check_energy(energy: f64) -> Result<(), EnergyOutOfRange> {

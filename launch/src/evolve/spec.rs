@@ -115,7 +115,7 @@ impl EvolveSpec {
     pub fn from_toml(text: &str, file: &Path) -> Result<EvolveSpec, SpecError> {
         let spec: EvolveSpec = toml::from_str(text).map_err(|e| SpecError::Syntax {
             file: file.to_path_buf(),
-            message: e.to_string(),
+            message: protocol::quote::toml_error(&e, text),
         })?;
         spec.validate().map_err(|source| SpecError::Field {
             file: file.to_path_buf(),
@@ -154,7 +154,7 @@ impl EvolveSpec {
             }
             world.validate(f64::INFINITY).map_err(|e| ConfigError {
                 field: "world",
-                problem: e.to_string(),
+                problem: format!("{}: {}", e.field, e.problem),
             })?;
         }
         let t = self.evaluation.time;

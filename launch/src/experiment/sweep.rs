@@ -203,7 +203,7 @@ impl Sweep {
         })?;
         let file: SweepFile = toml::from_str(&text).map_err(|e| SweepError::Syntax {
             file: path.to_path_buf(),
-            message: e.to_string(),
+            message: protocol::quote::toml_error(&e, &text),
         })?;
         let robot_path = path.parent().unwrap_or(Path::new(".")).join(&file.robot);
         let robot = Robot::load(&robot_path).map_err(|e| SweepError::Robot {

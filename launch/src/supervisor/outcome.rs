@@ -55,19 +55,67 @@ impl ProcessExit {
     }
 }
 
+/// Rust's exit code after a panic in the main thread.
+const PANIC_EXIT_CODE: i32 = 101;
+
+/// The name of a signal a process of a run may end by ("SIGSEGV"), or `None`.
+fn signal_name(signal: i32) -> Option<&'static str> {
+    Some(match signal {
+        libc::SIGINT => "SIGINT",
+        libc::SIGILL => "SIGILL",
+        libc::SIGABRT => "SIGABRT",
+        libc::SIGBUS => "SIGBUS",
+        libc::SIGFPE => "SIGFPE",
+        libc::SIGKILL => "SIGKILL",
+        libc::SIGSEGV => "SIGSEGV",
+        libc::SIGPIPE => "SIGPIPE",
+        libc::SIGTERM => "SIGTERM",
+        _ => return None,
+    })
+}
+
+/// Whether `signal` is one a process raises on itself by a fault of its own (a crash), as
+/// against one sent to it (a kill).
+fn is_crash_signal(signal: i32) -> bool {
+    [
+        libc::SIGILL,
+        libc::SIGABRT,
+        libc::SIGBUS,
+        libc::SIGFPE,
+        libc::SIGSEGV,
+    ]
+    .contains(&signal)
+}
+
+/// Says what happened in words: an exit code is the process's own verdict (an error it
+/// reported, or a panic), a signal is a crash (SIGSEGV, SIGABRT, ...) or a kill from outside.
 impl fmt::Display for ProcessExit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{} (pid {}) ", self.name, self.pid)?;
-        match (self.status, self.signal) {
-            (Some(code), _) => write!(f, "exited with code {code}")?,
-            (None, Some(sig)) => write!(f, "ended by signal {sig}")?,
-            (None, None) => write!(f, "was never reaped")?,
+        let signal = |sig: i32| match signal_name(sig) {
+            Some(name) => format!("signal {sig} ({name})"),
+            None => format!("signal {sig}"),
+        };
+        match (self.status, self.signal, self.how) {
+            (Some(0), _, how) => write!(f, "exited with code 0 {how}"),
+            (Some(PANIC_EXIT_CODE), _, ExitHow::Voluntary) => {
+                write!(f, "panicked (exit code {PANIC_EXIT_CODE})")
+            }
+            (Some(code), _, ExitHow::Voluntary) => {
+                write!(f, "exited on its own with code {code}, an error it reported")
+            }
+            (Some(code), _, how) => write!(f, "exited with code {code} {how}"),
+            (None, Some(sig), ExitHow::Voluntary) if is_crash_signal(sig) => {
+                write!(f, "crashed: ended by {}", signal(sig))
+            }
+            (None, Some(sig), ExitHow::Voluntary) => write!(
+                f,
+                "was ended by {} that the supervisor did not send",
+                signal(sig)
+            ),
+            (None, Some(sig), how) => write!(f, "was ended by {} {how}", signal(sig)),
+            (None, None, _) => write!(f, "was never reaped"),
         }
-        write!(f, " {}", self.how)?;
-        if self.crashed {
-            write!(f, " (crashed)")?;
-        }
-        Ok(())
     }
 }
 

@@ -17,6 +17,7 @@
 //! `kill_master = [30.0]` kills the master at those times (at least 2 ticks apart); the
 //! supervisor starts it again and it resumes from its checkpoint, every time.
 
+use crate::quote::{name, value};
 use crate::message::Tick;
 use crate::robot::{ModuleIndex, Robot};
 use crate::units::TICK;
@@ -107,7 +108,7 @@ impl FaultSchedule {
         let mut modules = vec![None; robot.len()];
         let within = |t: f64| t.is_finite() && t > 0.0 && t < duration;
         for (i, k) in spec.kills.iter().enumerate() {
-            let at = |what: String| format!("kill #{} ({}): {what}", i + 1, k.module);
+            let at = |what: String| format!("kill #{} ({}): {what}", i + 1, name(&k.module));
             let Some(m) = robot.index_of(&k.module) else {
                 return Err((
                     "faults.kill.module",
@@ -123,14 +124,17 @@ impl FaultSchedule {
             if !within(k.time) {
                 return Err((
                     "faults.kill.time",
-                    at(format!("{} s is not within the run", k.time)),
+                    at(format!("{} s is not within the run", value(k.time))),
                 ));
             }
             if let Some(r) = k.restart {
                 if !(within(r) && r > k.time) {
                     return Err((
                         "faults.kill.restart",
-                        at(format!("{r} s is not after the death and within the run")),
+                        at(format!(
+                            "{} s is not after the death and within the run",
+                            value(r)
+                        )),
                     ));
                 }
                 // Times are rounded to 10 ms ticks. A death and a rejoin in one tick have no
@@ -140,9 +144,10 @@ impl FaultSchedule {
                     return Err((
                         "faults.kill.restart",
                         at(format!(
-                            "{r} s falls in the same 10 ms tick as the death at {} s; a restart \
+                            "{} s falls in the same 10 ms tick as the death at {} s; a restart \
                              must be at least one tick ({TICK} s) after its kill",
-                            k.time
+                            value(r),
+                            value(k.time)
                         )),
                     ));
                 }
@@ -154,14 +159,14 @@ impl FaultSchedule {
         }
         for &t in &spec.kill_master {
             if !within(t) {
-                return Err(("faults.kill_master", format!("{t} s is not within the run")));
+                return Err(("faults.kill_master", format!("{} s is not within the run", value(t))));
             }
         }
         if let Some(chaos) = spec.chaos {
             if !(chaos.every.is_finite() && chaos.every >= 1.0) {
                 return Err((
                     "faults.chaos.every",
-                    format!("{} s is not at least 1 s", chaos.every),
+                    format!("{} s is not at least 1 s", value(chaos.every)),
                 ));
             }
             if let Some(r) = chaos.restart
@@ -169,7 +174,7 @@ impl FaultSchedule {
             {
                 return Err((
                     "faults.chaos.restart",
-                    format!("{r} s is not at least one tick ({TICK} s)"),
+                    format!("{} s is not at least one tick ({TICK} s)", value(r)),
                 ));
             }
             let mut rng =

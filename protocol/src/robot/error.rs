@@ -1,5 +1,6 @@
 //! Errors of loading a robot file.
 
+use crate::quote::name as q;
 use std::path::{Path, PathBuf};
 
 /// A robot file could not be loaded: names the file and what is wrong in it.
@@ -28,7 +29,7 @@ pub enum RobotErrorKind {
     Read(String),
     #[error("not a valid robot file: {0}")]
     Syntax(String),
-    #[error("field 'name': {name:?}: {problem}")]
+    #[error("field 'name': {}: {problem}", q(name))]
     BadName { name: String, problem: String },
     #[error("field 'provenance.{field}': {problem}")]
     Provenance {
@@ -39,24 +40,31 @@ pub enum RobotErrorKind {
     NoModules,
     #[error("{count} modules (after mirroring) is more than the limit of {limit}")]
     TooManyModules { count: usize, limit: usize },
-    #[error("module '{module}': field '{field}': {problem}")]
+    #[error("module {}: field '{field}': {problem}", q(module))]
     Field {
         module: String,
         field: &'static str,
         problem: String,
     },
-    #[error("module '{module}' is defined twice")]
+    #[error("module {} is defined twice", q(module))]
     DuplicateId { module: String },
     #[error("no root: every module names a parent, so the parents form a cycle")]
     NoRoot,
-    #[error("modules '{first}' and '{second}' both have no parent; a robot has one root")]
+    #[error("modules {} and {} both have no parent; a robot has one root", q(first), q(second))]
     TwoRoots { first: String, second: String },
-    #[error("module '{module}': field 'parent': no module is called '{parent}' (orphan)")]
+    #[error("module {}: field 'parent': no module is called {} (orphan)", q(module), q(parent))]
     Orphan { module: String, parent: String },
-    #[error("module '{module}': field 'parent': the chain of parents loops back to '{module}'")]
+    #[error(
+        "module {}: field 'parent': the chain of parents loops back to {}",
+        q(module),
+        q(module)
+    )]
     Cycle { module: String },
     #[error(
-        "module '{module}': field 'face': face {face} of '{parent}' is already taken by '{other}'"
+        "module {}: field 'face': face {face} of {} is already taken by {}",
+        q(module),
+        q(parent),
+        q(other)
     )]
     FaceTaken {
         module: String,

@@ -1,5 +1,6 @@
 //! Validation of a robot file and the symmetric genotype-to-phenotype mapping.
 
+use crate::quote;
 use super::error::{RobotError, RobotErrorKind as K};
 use super::file::{ModuleSpec, Provenance, RobotFile};
 use super::{Dock, MAX_MODULES, Module, Robot, Role};
@@ -26,7 +27,7 @@ fn check_fields(m: &ModuleSpec) -> Result<(), K> {
             "angle",
             format!(
                 "{} rad is outside the hinge range [-{HINGE_LIMIT:.3}, {HINGE_LIMIT:.3}]",
-                m.angle
+                quote::value(m.angle)
             ),
         ));
     }
@@ -101,7 +102,10 @@ fn check_id(module: &str, id: &str, name: &'static str) -> Result<(), K> {
         return Err(field(
             module,
             name,
-            format!("'{c}' is not allowed (letters, digits, '_' and '-')"),
+            format!(
+                "{} is not allowed (letters, digits, '_' and '-')",
+                quote::name(&c.to_string())
+            ),
         ));
     }
     Ok(())
@@ -134,8 +138,9 @@ fn check_robot_name(name: &str) -> Result<(), K> {
         .find(|c| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-'))
     {
         return bad(format!(
-            "{c:?} is not allowed (letters, digits, '_' and '-': the name becomes part of a \
-             directory name)"
+            "{} is not allowed (letters, digits, '_' and '-': the name becomes part of a \
+             directory name)",
+            quote::name(&c.to_string())
         ));
     }
     Ok(())
@@ -167,7 +172,10 @@ fn check_provenance(p: &Provenance) -> Result<(), K> {
     if !(7..=40).contains(&p.commit.len()) || !hex {
         return Err(bad(
             "commit",
-            format!("{:?} is not 7 to 40 lowercase hexadecimal digits", p.commit),
+            format!(
+                "{} is not 7 to 40 lowercase hexadecimal digits",
+                quote::name(&p.commit)
+            ),
         ));
     }
     Ok(())

@@ -21,7 +21,9 @@ pub enum ScenarioError {
         field: &'static str,
         problem: String,
     },
-    #[error("{}: field '{}': {}", file.display(), source.field, source.problem)]
+    /// Printed whole, its source included: one sentence, the cause once (`launch::one_sentence`
+    /// adds a source only if the text does not hold it).
+    #[error("{}: {source}", file.display())]
     World {
         file: PathBuf,
         source: super::WorldSectionError,

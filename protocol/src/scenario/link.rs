@@ -16,6 +16,7 @@
 //! Links that carry messages: parent -> child (oscillator states), master -> module (parameter
 //! vectors) and module -> master (the module's acknowledgements).
 
+use crate::quote::name;
 use crate::link::{Endpoint, GilbertElliott, LinkPlan, LinkSpec};
 use crate::robot::Robot;
 use serde::{Deserialize, Serialize};
@@ -109,18 +110,23 @@ impl LinkSection {
         for (i, o) in self.overrides.iter().enumerate() {
             let at = |what: String| LinkSectionError {
                 field: "link.override",
-                problem: format!("override #{} ({} -> {}): {what}", i + 1, o.from, o.to),
+                problem: format!(
+                    "override #{} ({} -> {}): {what}",
+                    i + 1,
+                    name(&o.from),
+                    name(&o.to)
+                ),
             };
             let from = endpoint(robot, &o.from).ok_or_else(|| {
                 at(format!(
-                    "field 'from': no module '{}' in the robot (nor \"master\")",
-                    o.from
+                    "field 'from': no module {} in the robot (nor \"master\")",
+                    name(&o.from)
                 ))
             })?;
             let to = endpoint(robot, &o.to).ok_or_else(|| {
                 at(format!(
-                    "field 'to': no module '{}' in the robot (nor \"master\")",
-                    o.to
+                    "field 'to': no module {} in the robot (nor \"master\")",
+                    name(&o.to)
                 ))
             })?;
             let carries = match (from, to) {

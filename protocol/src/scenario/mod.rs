@@ -44,6 +44,7 @@ use crate::clock::{ClockPlan, FirmwareTiming};
 use crate::fault::{FaultSchedule, FaultsSpec};
 use crate::link::LinkPlan;
 use crate::message::{ParameterMessage, Tick};
+use crate::quote::{name, value};
 use crate::robot::Robot;
 use crate::units::{TICK, check_energy};
 use serde::{Deserialize, Serialize};
@@ -204,7 +205,7 @@ impl Scenario {
     pub fn from_toml(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
             file: path.to_path_buf(),
-            message: e.to_string(),
+            message: crate::quote::toml_error(&e, text),
         })?;
         let folder = path.parent().unwrap_or(Path::new("."));
         let robot_path = folder.join(&file.robot);
@@ -230,7 +231,7 @@ impl Scenario {
         if !(file.duration.is_finite() && file.duration > 0.0 && file.duration <= MAX_DURATION) {
             return Err(field(
                 "duration",
-                format!("{} s is not in (0, {MAX_DURATION}]", file.duration),
+                format!("{} s is not in (0, {MAX_DURATION}]", value(file.duration)),
             ));
         }
         if !(file.deadline.is_finite() && (MIN_DEADLINE..=MAX_DEADLINE).contains(&file.deadline)) {
@@ -241,7 +242,7 @@ impl Scenario {
                      deadline counts as lost (and three in a row as a dead module), so a deadline \
                      shorter than a loaded machine's scheduling delays makes live modules flap \
                      failed and rejoined, and one longer than {MAX_DEADLINE} s hides a hung process",
-                    file.deadline
+                    value(file.deadline)
                 ),
             ));
         }
@@ -250,17 +251,17 @@ impl Scenario {
                 "pose_rate",
                 format!(
                     "{} Hz does not divide the {} Hz tick rate (use 100, 50, 25, 20, 10, ...)",
-                    file.pose_rate,
+                    value(file.pose_rate),
                     1.0 / TICK
                 ),
             ));
         }
         for (i, c) in file.changes.iter().enumerate() {
-            let at = |what: &str| format!("change #{} ({}): {what}", i + 1, c.module);
+            let at = |what: &str| format!("change #{} ({}): {what}", i + 1, name(&c.module));
             if !(c.time.is_finite() && c.time >= 0.0 && c.time < file.duration) {
                 return Err(field(
                     "change.time",
-                    at(&format!("{} s is not within the run", c.time)),
+                    at(&format!("{} s is not within the run", value(c.time))),
                 ));
             }
             if robot.index_of(&c.module).is_none() {

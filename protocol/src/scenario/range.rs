@@ -30,16 +30,19 @@ impl Range {
         Err(WorldSectionError {
             field: self.field.to_string(),
             problem: format!(
-                "{value} is outside {open}{}, {}]: {}",
-                self.min, self.max, self.reason
+                "{} is outside {open}{}, {}]: {}",
+                crate::quote::value(value),
+                self.min,
+                self.max,
+                self.reason
             ),
         })
     }
 }
 
-/// A `[world]` value out of range.
+/// A `[world]` value out of range: "field 'world.friction': -1 is outside ...".
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field}: {problem}")]
+#[error("field '{field}': {problem}")]
 pub struct WorldSectionError {
     /// The field, as written in the file (`world.servo.stall_torque`, `world.change.time`, ...).
     pub field: String,

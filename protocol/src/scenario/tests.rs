@@ -156,7 +156,7 @@ fn bad_link_sections_name_the_field_and_the_override() {
         ("[link]\nburst = { p = 0.1, r = 0.0 }\n", "'link.burst'"),
         (
             "[[link.override]]\nfrom = \"zz\"\nto = \"b\"\n",
-            "override #1 (zz -> b): field 'from'",
+            "override #1 ('zz' -> 'b'): field 'from'",
         ),
         (
             "[[link.override]]\nfrom = \"b\"\nto = \"a\"\n",

@@ -17,6 +17,7 @@
 //! The draws come from the scenario's seed and the module's index ([`clock_seed`]), so a run
 //! stays a pure function of (scenario, seed).
 
+use crate::quote::name;
 use crate::clock::{ClockPlan, ModuleClock, ParentState};
 use crate::robot::Robot;
 use rand::{RngExt, SeedableRng};
@@ -99,7 +100,10 @@ fn in_range(
     }
     Err(ClocksSectionError {
         field,
-        problem: format!("{value} is outside [{min}, {max}]: {why}"),
+        problem: format!(
+            "{} is outside [{min}, {max}]: {why}",
+            crate::quote::value(value)
+        ),
     })
 }
 
@@ -126,16 +130,16 @@ impl ClocksSection {
         for (n, o) in self.modules.iter().enumerate() {
             let at = |field: &'static str, e: ClocksSectionError| ClocksSectionError {
                 field,
-                problem: format!("module #{} ({}): {}", n + 1, o.id, e.problem),
+                problem: format!("module #{} ({}): {}", n + 1, name(&o.id), e.problem),
             };
             let i = robot.index_of(&o.id).ok_or_else(|| ClocksSectionError {
                 field: "clocks.module.id",
-                problem: format!("module #{}: no module '{}' in the robot", n + 1, o.id),
+                problem: format!("module #{}: no module {} in the robot", n + 1, name(&o.id)),
             })?;
             if std::mem::replace(&mut given[i], true) {
                 return Err(ClocksSectionError {
                     field: "clocks.module.id",
-                    problem: format!("module #{}: a second clock for '{}'", n + 1, o.id),
+                    problem: format!("module #{}: a second clock for {}", n + 1, name(&o.id)),
                 });
             }
             if let Some(ppm) = o.ppm {

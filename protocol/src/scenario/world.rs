@@ -228,8 +228,9 @@ impl WorldSection {
                 return Err(at(
                     "world.change.time",
                     format!(
-                        "{} s is not within the run (0 to {duration} s)",
-                        change.time
+                        "{} s is not within the run (0 to {} s)",
+                        crate::quote::value(change.time),
+                        crate::quote::value(duration)
                     ),
                 ));
             }

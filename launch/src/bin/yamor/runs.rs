@@ -74,7 +74,13 @@ fn load(file: &Path, common: &ScenarioArgs, realtime: bool) -> Result<Scenario> 
 pub(crate) fn sim(args: SimArgs) -> Result<()> {
     let scenario = load(&args.file, &args.common, false)?;
     let out = default_out(&scenario, args.common.out);
-    tracing::info!(robot = %scenario.robot.name, modules = scenario.robot.len(), out = %out.display(), "sim");
+    eprintln!(
+        "sim: robot '{}' ({} modules) in one process, {} simulated s, into {}",
+        scenario.robot.name,
+        scenario.robot.len(),
+        scenario.file.duration,
+        out.display()
+    );
     let scenario_file = input::is_scenario(&args.file).then_some(args.file.as_path());
     let progress = progress_bar("sim");
     let summary = run_sim(&scenario, scenario_file, &out, progress.bar())
@@ -90,6 +96,13 @@ pub(crate) fn optimize(args: SimArgs) -> Result<()> {
     let master = master_node::setup::optimizing_master(&scenario)
         .with_context(|| format!("yamor optimize {}", args.file.display()))?;
     let out = default_out(&scenario, args.common.out);
+    eprintln!(
+        "optimize: robot '{}' ({} modules) in one process, at most {} simulated s, into {}",
+        scenario.robot.name,
+        scenario.robot.len(),
+        scenario.file.duration,
+        out.display()
+    );
     let progress = progress_bar("optimize");
     let (summary, _) = run_with_master(&scenario, Some(&args.file), &out, progress.bar(), master)
         .with_context(|| format!("yamor optimize {}", args.file.display()))?;
@@ -102,11 +115,13 @@ pub(crate) fn optimize(args: SimArgs) -> Result<()> {
 pub(crate) fn run(args: RunArgs) -> Result<()> {
     let scenario = load(&args.file, &args.common, args.realtime)?;
     let out = default_out(&scenario, args.common.out);
-    tracing::info!(
-        robot = %scenario.robot.name,
-        processes = scenario.robot.len() + 2,
-        out = %out.display(),
-        "run"
+    eprintln!(
+        "run: robot '{}' as {} processes (a module process each, the master, the physics \
+         server), {} simulated s, into {}",
+        scenario.robot.name,
+        scenario.robot.len() + 2,
+        scenario.file.duration,
+        out.display()
     );
     let progress = progress_bar("run");
     let result = run_processes(&scenario, &args.file, &out, progress.bar())

@@ -256,7 +256,7 @@ impl Sensitivity {
         let file: SensitivityFile =
             toml::from_str(&text).map_err(|e| SensitivityError::Syntax {
                 file: path.to_path_buf(),
-                message: e.to_string(),
+                message: protocol::quote::toml_error(&e, &text),
             })?;
         Sensitivity::new(file, path)
     }

@@ -145,7 +145,7 @@ impl Table2 {
         })?;
         let file: Table2File = toml::from_str(&text).map_err(|e| Table2Error::Syntax {
             file: path.to_path_buf(),
-            message: e.to_string(),
+            message: protocol::quote::toml_error(&e, &text),
         })?;
         let folder = path.parent().unwrap_or(Path::new("."));
         let robot_path = folder.join(&file.robot);
