@@ -39,6 +39,12 @@ fn the_quickstart_run_ends_with_the_learned_speed_and_keeps_process_lines_in_the
         stderr.lines().count()
     );
     assert!(!stderr.contains("started"), "{stderr}");
+    // It begins by saying what runs, in words, not with a timestamped log line.
+    assert!(
+        stderr.starts_with("run: robot 'eleven' as 15 processes"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains(" INFO "), "{stderr}");
     let log = std::fs::read_to_string(out.join("logs/supervisor.log")).expect("supervisor.log");
     assert_eq!(
         log.lines()
