@@ -239,7 +239,9 @@ fn sim_begins_with_a_line_in_words_not_a_log_line() {
         "{said}"
     );
     assert!(
-        !said.lines().any(|l| l.contains(" INFO ") || l.contains("robot=")),
+        !said
+            .lines()
+            .any(|l| l.contains(" INFO ") || l.contains("robot=")),
         "a log line on stderr: {said}"
     );
 }

@@ -169,7 +169,11 @@ fn a_failed_server_is_reported_in_words_not_as_a_struct() {
         }
         .to_string()
     };
-    assert!(!said(Some(1), None).contains("crash"), "{}", said(Some(1), None));
+    assert!(
+        !said(Some(1), None).contains("crash"),
+        "{}",
+        said(Some(1), None)
+    );
     assert_eq!(
         said(None, Some(11)),
         "physics-server (pid 7) crashed: ended by signal 11 (SIGSEGV)"
@@ -287,7 +291,10 @@ fn a_world_change_past_a_shorter_duration_is_left_out_as_scripted_changes_and_fa
     let said = text(&sim);
     assert_eq!(lines_with(&said, "left out").len(), 1, "{said}");
     assert!(said.contains("1 world change"), "{said}");
-    assert!(!out.join("world.csv").exists(), "a change past the end was applied");
+    assert!(
+        !out.join("world.csv").exists(),
+        "a change past the end was applied"
+    );
 
     // Every kind of timed entry past the end, in one scenario: one line names them all.
     let robot = repo().join("robots/snake.toml");
@@ -359,7 +366,10 @@ fn sim_and_check(dir: &Path, file: &Path) -> (String, String) {
     assert!(!sim.status.success(), "{}", text(&sim));
     let check = yamor(&["check", p], dir, &[]);
     assert!(!check.status.success(), "{}", text(&check));
-    (the_error(&sim), String::from_utf8_lossy(&check.stdout).trim().to_string())
+    (
+        the_error(&sim),
+        String::from_utf8_lossy(&check.stdout).trim().to_string(),
+    )
 }
 
 #[test]
@@ -383,11 +393,21 @@ fn a_world_error_gives_its_cause_once_in_sim_as_in_check() {
 fn a_toml_syntax_error_is_one_sentence_with_its_line_and_column() {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("broken.toml");
-    std::fs::write(&path, "name = \"x\"\n[[module]]\nid = \"a\"\nenergy = = 0.2\n").expect("write");
+    std::fs::write(
+        &path,
+        "name = \"x\"\n[[module]]\nid = \"a\"\nenergy = = 0.2\n",
+    )
+    .expect("write");
     let (sim, check) = sim_and_check(dir.path(), &path);
     for said in [&sim, &check] {
-        assert!(said.contains("broken.toml") && said.contains("line 4, column"), "{said}");
-        assert!(!said.contains('|') && !said.contains('^'), "a caret snippet: {said}");
+        assert!(
+            said.contains("broken.toml") && said.contains("line 4, column"),
+            "{said}"
+        );
+        assert!(
+            !said.contains('|') && !said.contains('^'),
+            "a caret snippet: {said}"
+        );
     }
 }
 
@@ -396,7 +416,11 @@ fn a_scenario_that_does_not_parse_is_called_a_scenario() {
     let dir = tempfile::tempdir().expect("temp dir");
     let robot = snake();
     let path = dir.path().join("scenario.toml");
-    std::fs::write(&path, format!("robot = {robot:?}\nduration = 1.0\nseed = = 3\n")).expect("write");
+    std::fs::write(
+        &path,
+        format!("robot = {robot:?}\nduration = 1.0\nseed = = 3\n"),
+    )
+    .expect("write");
     let (sim, check) = sim_and_check(dir.path(), &path);
     for said in [&sim, &check] {
         assert!(said.contains("not a valid scenario file"), "{said}");
@@ -427,7 +451,11 @@ fn a_tiny_deadline_is_quoted_in_scientific_notation() {
     let dir = tempfile::tempdir().expect("temp dir");
     let robot = snake();
     let path = dir.path().join("deadline.toml");
-    std::fs::write(&path, format!("robot = {robot:?}\nduration = 1.0\ndeadline = 1e-300\n")).expect("write");
+    std::fs::write(
+        &path,
+        format!("robot = {robot:?}\nduration = 1.0\ndeadline = 1e-300\n"),
+    )
+    .expect("write");
     let (sim, check) = sim_and_check(dir.path(), &path);
     for said in [&sim, &check] {
         assert!(said.contains("1e-300 s"), "{said}");
@@ -440,7 +468,11 @@ fn a_deeply_nested_file_is_not_echoed_whole() {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("nested.toml");
     let depth = 50_000;
-    std::fs::write(&path, format!("name = {}{}\n", "[".repeat(depth), "]".repeat(depth))).expect("write");
+    std::fs::write(
+        &path,
+        format!("name = {}{}\n", "[".repeat(depth), "]".repeat(depth)),
+    )
+    .expect("write");
     let (sim, check) = sim_and_check(dir.path(), &path);
     for said in [&sim, &check] {
         assert!(said.contains("nested.toml"), "{said}");

@@ -52,7 +52,11 @@ pub fn value(v: f64) -> String {
 /// message on one line, cut to [`MAX_MESSAGE`] characters; no caret snippet).
 pub fn toml_error(error: &toml::de::Error, text: &str) -> String {
     let message = cut(
-        &error.message().split_whitespace().collect::<Vec<_>>().join(" "),
+        &error
+            .message()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" "),
         MAX_MESSAGE,
     );
     let Some(span) = error.span() else {
@@ -81,11 +85,7 @@ fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
     }
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
-    let column = before
-        .rsplit('\n')
-        .next()
-        .map_or(0, |l| l.chars().count())
-        + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
 }
 
@@ -98,7 +98,10 @@ mod tests {
         assert_eq!(name("elbow"), "'elbow'");
         assert_eq!(name("a\nb"), "'a\\nb'");
         let long = name(&"x".repeat(1000));
-        assert!(long.len() < MAX_NAME + 8 && long.ends_with("...'"), "{long}");
+        assert!(
+            long.len() < MAX_NAME + 8 && long.ends_with("...'"),
+            "{long}"
+        );
     }
 
     #[test]

@@ -137,10 +137,20 @@ fn messages_rejected_by_the_modules_are_counted_in_the_summary_per_process() {
         .map(|(_, n)| n)
         .sum();
     assert!(sent > 0);
-    assert!(by_modules > 0, "no module's rejection counted: {per_process:?}");
+    assert!(
+        by_modules > 0,
+        "no module's rejection counted: {per_process:?}"
+    );
     // Each of the 11 modules hears each forged message at most once.
-    assert!(by_modules <= 11 * sent, "{by_modules} of {sent} sent: {per_process:?}");
-    assert_eq!(per_process.len(), 13, "one count per process: {per_process:?}");
+    assert!(
+        by_modules <= 11 * sent,
+        "{by_modules} of {sent} sent: {per_process:?}"
+    );
+    assert_eq!(
+        per_process.len(),
+        13,
+        "one count per process: {per_process:?}"
+    );
     assert_eq!(
         summary.rejected_messages,
         Some(per_process.values().sum()),

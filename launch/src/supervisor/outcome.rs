@@ -102,7 +102,10 @@ impl fmt::Display for ProcessExit {
                 write!(f, "panicked (exit code {PANIC_EXIT_CODE})")
             }
             (Some(code), _, ExitHow::Voluntary) => {
-                write!(f, "exited on its own with code {code}, an error it reported")
+                write!(
+                    f,
+                    "exited on its own with code {code}, an error it reported"
+                )
             }
             (Some(code), _, how) => write!(f, "exited with code {code} {how}"),
             (None, Some(sig), ExitHow::Voluntary) if is_crash_signal(sig) => {

@@ -17,8 +17,8 @@
 //! `kill_master = [30.0]` kills the master at those times (at least 2 ticks apart); the
 //! supervisor starts it again and it resumes from its checkpoint, every time.
 
-use crate::quote::{name, value};
 use crate::message::Tick;
+use crate::quote::{name, value};
 use crate::robot::{ModuleIndex, Robot};
 use crate::units::TICK;
 use rand::{RngExt, SeedableRng};
@@ -159,7 +159,10 @@ impl FaultSchedule {
         }
         for &t in &spec.kill_master {
             if !within(t) {
-                return Err(("faults.kill_master", format!("{} s is not within the run", value(t))));
+                return Err((
+                    "faults.kill_master",
+                    format!("{} s is not within the run", value(t)),
+                ));
             }
         }
         if let Some(chaos) = spec.chaos {

@@ -50,9 +50,17 @@ pub enum RobotErrorKind {
     DuplicateId { module: String },
     #[error("no root: every module names a parent, so the parents form a cycle")]
     NoRoot,
-    #[error("modules {} and {} both have no parent; a robot has one root", q(first), q(second))]
+    #[error(
+        "modules {} and {} both have no parent; a robot has one root",
+        q(first),
+        q(second)
+    )]
     TwoRoots { first: String, second: String },
-    #[error("module {}: field 'parent': no module is called {} (orphan)", q(module), q(parent))]
+    #[error(
+        "module {}: field 'parent': no module is called {} (orphan)",
+        q(module),
+        q(parent)
+    )]
     Orphan { module: String, parent: String },
     #[error(
         "module {}: field 'parent': the chain of parents loops back to {}",

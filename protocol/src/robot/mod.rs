@@ -94,11 +94,10 @@ pub struct Robot {
 impl Robot {
     /// Parses, validates and resolves a robot file's text. `file` names it in errors.
     pub fn from_toml(text: &str, file: Option<&Path>) -> Result<Robot, RobotError> {
-        let parsed: RobotFile = toml::from_str(text)
-            .map_err(|e| {
-                let sentence = crate::quote::toml_error(&e, text);
-                RobotError::new(file, RobotErrorKind::Syntax(sentence))
-            })?;
+        let parsed: RobotFile = toml::from_str(text).map_err(|e| {
+            let sentence = crate::quote::toml_error(&e, text);
+            RobotError::new(file, RobotErrorKind::Syntax(sentence))
+        })?;
         Robot::from_file(parsed, file)
     }
 

@@ -1,10 +1,10 @@
 //! Validation of a robot file and the symmetric genotype-to-phenotype mapping.
 
-use crate::quote;
 use super::error::{RobotError, RobotErrorKind as K};
 use super::file::{ModuleSpec, Provenance, RobotFile};
 use super::{Dock, MAX_MODULES, Module, Robot, Role};
 use crate::geometry::{Face, HINGE_LIMIT, QuarterTurn};
+use crate::quote;
 use crate::units::{MAX_ENERGY, check_energy};
 use std::collections::{BTreeMap, HashMap};
 use std::f64::consts::TAU as TWO_PI;

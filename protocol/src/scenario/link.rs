@@ -16,8 +16,8 @@
 //! Links that carry messages: parent -> child (oscillator states), master -> module (parameter
 //! vectors) and module -> master (the module's acknowledgements).
 
-use crate::quote::name;
 use crate::link::{Endpoint, GilbertElliott, LinkPlan, LinkSpec};
+use crate::quote::name;
 use crate::robot::Robot;
 use serde::{Deserialize, Serialize};
 

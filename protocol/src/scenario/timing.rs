@@ -17,8 +17,8 @@
 //! The draws come from the scenario's seed and the module's index ([`clock_seed`]), so a run
 //! stays a pure function of (scenario, seed).
 
-use crate::quote::name;
 use crate::clock::{ClockPlan, ModuleClock, ParentState};
+use crate::quote::name;
 use crate::robot::Robot;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
