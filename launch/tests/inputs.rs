@@ -270,25 +270,21 @@ fn lines_with<'a>(said: &'a str, needle: &str) -> Vec<&'a str> {
     said.lines().filter(|l| l.contains(needle)).collect()
 }
 
+/// `yamor sim FILE --duration 1 --out OUT` in `dir`, which succeeds; what it said.
+fn one_second(file: &Path, out: &Path, dir: &Path) -> String {
+    let args = ["sim", file.to_str().expect("utf-8"), "--duration", "1"];
+    let into = ["--out", out.to_str().expect("utf-8")];
+    let sim = yamor(&[&args[..], &into[..]].concat(), dir, &[]);
+    assert!(sim.status.success(), "{}", text(&sim));
+    text(&sim)
+}
+
 #[test]
 fn a_world_change_past_a_shorter_duration_is_left_out_as_scripted_changes_and_faults_are() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("friction");
     let scenario = repo().join("scenarios/friction-drop.toml");
-    let sim = yamor(
-        &[
-            "sim",
-            scenario.to_str().expect("utf-8"),
-            "--duration",
-            "1",
-            "--out",
-            out.to_str().expect("utf-8"),
-        ],
-        dir.path(),
-        &[],
-    );
-    assert!(sim.status.success(), "{}", text(&sim));
-    let said = text(&sim);
+    let said = one_second(&scenario, &out, dir.path());
     assert_eq!(lines_with(&said, "left out").len(), 1, "{said}");
     assert!(said.contains("1 world change"), "{said}");
     assert!(
@@ -310,20 +306,7 @@ fn a_world_change_past_a_shorter_duration_is_left_out_as_scripted_changes_and_fa
     let check = yamor(&["check", path.to_str().expect("utf-8")], dir.path(), &[]);
     assert!(check.status.success(), "{}", text(&check));
     let out = dir.path().join("late");
-    let sim = yamor(
-        &[
-            "sim",
-            path.to_str().expect("utf-8"),
-            "--duration",
-            "1",
-            "--out",
-            out.to_str().expect("utf-8"),
-        ],
-        dir.path(),
-        &[],
-    );
-    assert!(sim.status.success(), "{}", text(&sim));
-    let said = text(&sim);
+    let said = one_second(&path, &out, dir.path());
     let note = lines_with(&said, "left out");
     assert_eq!(note.len(), 1, "{said}");
     assert!(
