@@ -14,11 +14,14 @@ use std::time::{Duration, Instant};
 /// Fault injection failed.
 #[derive(Debug, thiserror::Error)]
 pub enum InjectError {
-    #[error("no live run matches '{0}' (see `yamor ps`)")]
+    #[error("no live run matches {} (see `yamor ps`)", protocol::quote::name(.0))]
     NoRun(String),
     #[error("cannot read the run's robot {path}: {message}")]
     Robot { path: String, message: String },
-    #[error("the run has no module '{module}'; its modules are: {known}")]
+    #[error(
+        "the run has no module {}; its modules are: {known}",
+        protocol::quote::name(module)
+    )]
     NoModule { module: String, known: String },
     #[error("{0} is not running in this run")]
     NotRunning(String),

@@ -181,7 +181,11 @@ impl Table2 {
         let Some(failed) = robot.index_of(&file.fail) else {
             return Err(field(
                 "fail",
-                format!("robot '{}' has no module '{}'", robot.name, file.fail),
+                format!(
+                    "robot '{}' has no module {}",
+                    robot.name,
+                    protocol::quote::name(&file.fail)
+                ),
             ));
         };
         let module = &robot.modules[failed];
