@@ -149,7 +149,7 @@ impl Table2 {
         })?;
         let file: Table2File = toml::from_str(&text).map_err(|e| Table2Error::Syntax {
             file: path.to_path_buf(),
-            message: e.to_string(),
+            message: protocol::quote::toml_error(&e, &text),
         })?;
         let folder = path.parent().unwrap_or(Path::new("."));
         let robot_path = folder.join(&file.robot);
@@ -185,7 +185,11 @@ impl Table2 {
         let Some(failed) = robot.index_of(&file.fail) else {
             return Err(field(
                 "fail",
-                format!("robot '{}' has no module '{}'", robot.name, file.fail),
+                format!(
+                    "robot '{}' has no module {}",
+                    robot.name,
+                    protocol::quote::name(&file.fail)
+                ),
             ));
         };
         let module = &robot.modules[failed];
