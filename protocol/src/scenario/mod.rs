@@ -18,6 +18,7 @@
 //! ```
 
 mod error;
+mod learner;
 mod link;
 mod range;
 mod terrain;
@@ -25,6 +26,9 @@ mod timing;
 mod world;
 
 pub use error::ScenarioError;
+pub use learner::{
+    CmaesSettings, LearnerKind, LearnerSettingError, LearnerSpec, MAX_REEVALUATION, SpsaSettings,
+};
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
 pub use range::{Range, WorldSectionError};
 pub use terrain::{
@@ -45,6 +49,7 @@ use crate::clock::{ClockPlan, FirmwareTiming};
 use crate::fault::{FaultSchedule, FaultsSpec};
 use crate::link::LinkPlan;
 use crate::message::{ParameterMessage, Tick};
+use crate::quote::{name, value};
 use crate::robot::Robot;
 use crate::units::{TICK, check_energy};
 use serde::{Deserialize, Serialize};
@@ -121,7 +126,7 @@ pub enum OptimizerStart {
 }
 
 /// The `[optimizer]` section of a scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OptimizerSpec {
     /// Random start (default) or the robot file's gait.
@@ -134,6 +139,40 @@ pub struct OptimizerSpec {
     /// walking the best gait until `duration` (default true).
     #[serde(default = "yes")]
     pub stop_when_converged: bool,
+    /// The online learner (default Powell's method, the paper's; see [`LearnerKind`]).
+    #[serde(default, skip_serializing_if = "LearnerKind::is_powell")]
+    pub learner: LearnerKind,
+    /// CMA-ES's settings (`[optimizer.cmaes]`, only with `learner = "cmaes"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cmaes: Option<CmaesSettings>,
+    /// SPSA's settings (`[optimizer.spsa]`, only with `learner = "spsa"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spsa: Option<SpsaSettings>,
+}
+
+impl Default for OptimizerSpec {
+    /// A random start, symmetric, ending when the learner stops, Powell's method.
+    fn default() -> OptimizerSpec {
+        OptimizerSpec {
+            start: OptimizerStart::Random,
+            symmetric: true,
+            stop_when_converged: true,
+            learner: LearnerKind::Powell,
+            cmaes: None,
+            spsa: None,
+        }
+    }
+}
+
+impl OptimizerSpec {
+    /// The learner and its settings.
+    pub fn learner_spec(&self) -> LearnerSpec {
+        LearnerSpec {
+            learner: self.learner,
+            cmaes: self.cmaes,
+            spsa: self.spsa,
+        }
+    }
 }
 
 fn yes() -> bool {
@@ -205,7 +244,7 @@ impl Scenario {
     pub fn from_toml(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
             file: path.to_path_buf(),
-            message: e.to_string(),
+            message: crate::quote::toml_error(&e, text),
         })?;
         let folder = path.parent().unwrap_or(Path::new("."));
         let robot_path = folder.join(&file.robot);
@@ -231,7 +270,7 @@ impl Scenario {
         if !(file.duration.is_finite() && file.duration > 0.0 && file.duration <= MAX_DURATION) {
             return Err(field(
                 "duration",
-                format!("{} s is not in (0, {MAX_DURATION}]", file.duration),
+                format!("{} s is not in (0, {MAX_DURATION}]", value(file.duration)),
             ));
         }
         if !(file.deadline.is_finite() && (MIN_DEADLINE..=MAX_DEADLINE).contains(&file.deadline)) {
@@ -242,7 +281,7 @@ impl Scenario {
                      deadline counts as lost (and three in a row as a dead module), so a deadline \
                      shorter than a loaded machine's scheduling delays makes live modules flap \
                      failed and rejoined, and one longer than {MAX_DEADLINE} s hides a hung process",
-                    file.deadline
+                    value(file.deadline)
                 ),
             ));
         }
@@ -251,17 +290,17 @@ impl Scenario {
                 "pose_rate",
                 format!(
                     "{} Hz does not divide the {} Hz tick rate (use 100, 50, 25, 20, 10, ...)",
-                    file.pose_rate,
+                    value(file.pose_rate),
                     1.0 / TICK
                 ),
             ));
         }
         for (i, c) in file.changes.iter().enumerate() {
-            let at = |what: &str| format!("change #{} ({}): {what}", i + 1, c.module);
+            let at = |what: &str| format!("change #{} ({}): {what}", i + 1, name(&c.module));
             if !(c.time.is_finite() && c.time >= 0.0 && c.time < file.duration) {
                 return Err(field(
                     "change.time",
-                    at(&format!("{} s is not within the run", c.time)),
+                    at(&format!("{} s is not within the run", value(c.time))),
                 ));
             }
             if robot.index_of(&c.module).is_none() {
@@ -273,6 +312,12 @@ impl Scenario {
             if !c.phase.is_finite() {
                 return Err(field("change.phase", at("not a finite number")));
             }
+        }
+        if let Some(optimizer) = &file.optimizer {
+            optimizer
+                .learner_spec()
+                .validate()
+                .map_err(|(name, problem)| field(name, problem))?;
         }
         if file.optimizer.is_some() && !file.changes.is_empty() {
             return Err(field(

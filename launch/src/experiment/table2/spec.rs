@@ -96,6 +96,10 @@ pub struct Table2File {
     /// paper's; `extrapolate-synced` gives the table as measured before the policies existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub firmware: Option<protocol::scenario::FirmwareSection>,
+    /// The online learner of every run and its settings (absent: Powell's method, the paper's;
+    /// `yamor experiment learners` sets it per cell).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learner: Option<protocol::scenario::LearnerSpec>,
     /// Where the runs are executed (`--executor` overrides it); not part of the table as run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub executor: Option<ExecutorKind>,
@@ -145,7 +149,7 @@ impl Table2 {
         })?;
         let file: Table2File = toml::from_str(&text).map_err(|e| Table2Error::Syntax {
             file: path.to_path_buf(),
-            message: e.to_string(),
+            message: protocol::quote::toml_error(&e, &text),
         })?;
         let folder = path.parent().unwrap_or(Path::new("."));
         let robot_path = folder.join(&file.robot);
@@ -181,7 +185,11 @@ impl Table2 {
         let Some(failed) = robot.index_of(&file.fail) else {
             return Err(field(
                 "fail",
-                format!("robot '{}' has no module '{}'", robot.name, file.fail),
+                format!(
+                    "robot '{}' has no module {}",
+                    robot.name,
+                    protocol::quote::name(&file.fail)
+                ),
             ));
         };
         let module = &robot.modules[failed];
@@ -269,6 +277,9 @@ impl Table2 {
             },
             symmetric: true,
             stop_when_converged: true,
+            learner: self.file.learner.unwrap_or_default().learner,
+            cmaes: self.file.learner.and_then(|l| l.cmaes),
+            spsa: self.file.learner.and_then(|l| l.spsa),
         });
         if row == Row::Failure {
             file.faults = Some(FaultsSpec {
