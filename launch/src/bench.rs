@@ -8,12 +8,15 @@
 //! - the full in-process sim: firmware, master, in-memory bus, physics and the telemetry CSV.
 //!
 //! `--processes` adds `yamor run` against `yamor sim`, and `--chain` the same for chains of N
-//! modules, with the run's memory ([`bench_chains`]).
+//! modules, with the run's memory ([`bench_chains`]). Every engine built in is measured, and
+//! their figures are printed side by side ([`EnginesBenchReport`]).
 
 mod chain;
+mod engines;
 mod processes;
 
 pub use chain::{ChainBenchError, ChainReport, ChainRow, bench_chains, chain_robot_toml};
+pub use engines::{EngineBench, EnginesBenchReport};
 use in_process::{SimConfig, Simulation};
 use physics_server::telemetry::TelemetryWriter;
 use physics_server::{BuildError, RobotWorld};

@@ -480,7 +480,8 @@ pub struct BenchArgs {
     /// of its processes, files in /dev/shm). --seconds sets the simulated time of each run.
     #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
     pub chain: Vec<usize>,
-    /// Measure this engine only (default: every engine built in, side by side).
+    /// Measure this engine only (default: every engine built in, side by side; --evolve and
+    /// --optimize: the file's engine, else rapier).
     #[arg(long, value_name = "rapier|mujoco")]
     pub engine: Option<physics_server::EngineKind>,
 }

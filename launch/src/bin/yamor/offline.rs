@@ -87,7 +87,11 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
         return accuracy(&args);
     }
     if let Some(spec_file) = &args.evolve {
-        let spec = EvolveSpec::load(spec_file)?;
+        let mut spec = EvolveSpec::load(spec_file)?;
+        if let Some(engine) = args.engine {
+            spec.world.get_or_insert_default().engine = Some(engine);
+        }
+        physics_server::check_built_in(spec.world_config().engine)?;
         let report = bench::bench_evolve(&spec, args.repeat);
         println!("{report}");
         return Ok(());
@@ -119,18 +123,18 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
         println!("{report}");
         return Ok(());
     }
-    let engines = match args.engine {
-        Some(engine) => vec![engine],
-        None => physics_server::engines_built_in().to_vec(),
+    let mut side_by_side = bench::EnginesBenchReport {
+        robot: robot.name.clone(),
+        engines: Vec::new(),
     };
-    for &engine in &engines {
-        physics_server::check_built_in(engine)?;
+    for engine in bench_engines(args.engine)? {
         let world = physics_server::WorldConfig {
             engine,
             ..physics_server::WorldConfig::default()
         };
-        let report = bench::bench(&robot, &world, args.seconds, args.repeat)?;
-        println!("{report}");
+        let physics = bench::bench(&robot, &world, args.seconds, args.repeat)?;
+        println!("{physics}");
+        let mut processes = None;
         if args.processes {
             let mut scenario =
                 Scenario::for_robot(robot.clone(), args.robot.clone(), args.seconds, 0)?;
@@ -139,8 +143,17 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
                 ..Default::default()
             });
             let report = bench::bench_processes_paired(&scenario, &args.robot, args.repeat)?;
-            println!("{report}");
+            println!("{engine}: {report}");
+            processes = Some(report);
         }
+        side_by_side.engines.push(bench::EngineBench {
+            engine,
+            physics,
+            processes,
+        });
+    }
+    if side_by_side.engines.len() > 1 {
+        println!("{side_by_side}");
     }
     if args.optimize {
         let mut scenario = Scenario::for_robot(robot, args.robot.clone(), args.seconds, 0)?;
@@ -149,29 +162,46 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
             symmetric: true,
             stop_when_converged: false,
         });
+        scenario.file.world = args.engine.map(|engine| protocol::scenario::WorldSection {
+            engine: Some(engine),
+            ..Default::default()
+        });
         let report = bench::bench_processes(&scenario, &args.robot)?;
         println!("{}", bench::OptimizationBenchReport(report));
     }
     Ok(())
 }
 
-/// `yamor bench --accuracy`: today's physics and every `--physics` configuration against the
-/// reference.
+/// `yamor bench --accuracy`: every engine built in (or `--engine`'s) against its own and the
+/// other's fine reference, and every `--physics` configuration.
 fn accuracy(args: &BenchArgs) -> Result<()> {
     let robots = args
         .robot
         .parent()
         .map(std::path::Path::to_path_buf)
         .unwrap_or_default();
-    let today = physics_server::WorldConfig::default();
-    let mut candidates = vec![("today".to_string(), today)];
+    let engines = bench_engines(args.engine)?;
+    let mut candidates = Vec::new();
     for text in &args.physics {
         candidates.push((text.clone(), launch::accuracy::parse_physics(text)?));
     }
     let seconds = launch::accuracy::DISPLACEMENT_TIME;
-    let report = launch::accuracy::measure(&robots, &candidates, seconds, &|name| {
+    let report = launch::accuracy::measure(&robots, &engines, &candidates, seconds, &|name| {
         eprintln!("measuring {name}")
     })?;
     println!("{report}");
     Ok(())
+}
+
+/// The engines `yamor bench` measures: `--engine`'s, else every engine built in.
+fn bench_engines(
+    engine: Option<physics_server::EngineKind>,
+) -> Result<Vec<physics_server::EngineKind>> {
+    match engine {
+        Some(engine) => {
+            physics_server::check_built_in(engine)?;
+            Ok(vec![engine])
+        }
+        None => Ok(physics_server::engines_built_in().to_vec()),
+    }
 }

@@ -1,4 +1,5 @@
-//! `yamor bench --accuracy`: how far a physics configuration's answers lie from a fine reference.
+//! `yamor bench --accuracy`: how far a physics configuration's answers lie from a fine reference,
+//! for every engine built in, each against its own engine's reference and the other's.
 //!
 //! The firmware does not read the physics (the CPG runs open loop: DESIGN of the model in
 //! docs/model.md), so every gait's servo setpoints are recorded once, from the in-process sim,
@@ -12,17 +13,25 @@
 //! - the same servo tracking the CPG's sinusoid (0.5 rad, 2 s period, rate fed forward): the RMS
 //!   tracking error over 4 s after a 1 s settle (rad).
 //!
-//! The error of a figure is its distance from the reference's. [`AccuracyReport::budget`] holds
-//! the errors of today's configuration (the first measured) and of its [`twins`]: today's
-//! physics with the friction or gravity 0.1 % off, changes no experiment could tell apart. Most
-//! 20 s displacements are chaotic, and a twin lands as far from the reference as a different
-//! solver does, so today's error of such a figure is a spread, not one number; the budget of a
-//! figure is the largest error of today and its twins. A configuration is accepted when none of
-//! its errors exceeds its budget (with a floor, [`ERROR_FLOOR`], below which differences are
-//! noise of the f32 solver rather than accuracy).
+//! Every engine has its fine reference ([`reference`]: today's world under far finer numerics),
+//! its today (the engine's default world, [`today`]) and today's [`twins`]: today's physics with
+//! the friction or gravity 0.1 % off, changes no experiment could tell apart. The error of a
+//! figure is its distance from a reference's. Most 20 s displacements are chaotic, and a twin
+//! lands as far from the reference as a different solver does, so today's error of such a figure
+//! is a spread, not one number; an engine's budget of a figure ([`AccuracyReport::budget`]) is the
+//! largest error of its today and its twins against its own reference, at least a floor
+//! ([`ERROR_FLOOR`], below which differences are noise of the solver rather than accuracy). A
+//! configuration is accepted when none of its errors against its own engine's reference exceeds
+//! that engine's budget. Against the other engine's reference each engine's errors say how far
+//! the two engines' physics lie apart, beside the twins' spread (docs/model.md says why the
+//! budgets come from the own reference).
+
+mod report;
+
+pub use report::{AccuracyReport, EngineAccuracy};
 
 use in_process::{SimConfig, Simulation};
-use physics_server::{BuildError, RobotWorld, WorldConfig};
+use physics_server::{BuildError, EngineKind, RobotWorld, WorldConfig};
 use protocol::Robot;
 use protocol::robot::Role;
 use protocol::units::TICK;
@@ -41,12 +50,16 @@ pub const RANDOM_GAIT_SEEDS: [u64; 3] = [1, 2, 3];
 /// 1 mrad of overshoot or tracking error.
 pub const ERROR_FLOOR: [f64; 3] = [2e-3, 1e-3, 1e-3];
 
-/// The reference: 8 Gauss-Seidel sweeps of 0.125 ms substeps (40 per 5 ms step).
-pub fn reference() -> WorldConfig {
+/// The fine reference of `engine` (`physics_server::fine_reference`; rapier's: 8 Gauss-Seidel
+/// sweeps of 0.125 ms substeps, 40 per 5 ms step).
+pub fn reference(engine: EngineKind) -> WorldConfig {
+    physics_server::fine_reference(engine)
+}
+
+/// The default world of `engine`: what every command runs when the scenario names the engine.
+pub fn today(engine: EngineKind) -> WorldConfig {
     WorldConfig {
-        steps_per_tick: 2,
-        substeps: 40,
-        solver_sweeps: 8,
+        engine,
         ..WorldConfig::default()
     }
 }
@@ -294,70 +307,12 @@ impl Figures {
     }
 }
 
-/// The harness's answer for a set of configurations.
-#[derive(Debug, Clone)]
-pub struct AccuracyReport {
-    /// Gait names, in figure order.
-    pub gaits: Vec<String>,
-    /// The reference's figures.
-    pub reference: Figures,
-    /// Each configuration under test: its name, figures and errors.
-    pub candidates: Vec<(String, WorldConfig, Figures, Vec<f64>)>,
-    /// The first candidate's [`twins`]: their names and errors.
-    pub twins: Vec<(String, Vec<f64>)>,
-}
-
-impl AccuracyReport {
-    /// Names of the error columns, in [`Figures::errors`] order.
-    pub fn error_names(&self) -> Vec<String> {
-        let mut names: Vec<String> = self.gaits.iter().map(|g| format!("{g} (m)")).collect();
-        names.push("servo step t90 (s)".into());
-        names.push("servo overshoot (rad)".into());
-        names.push("servo tracking RMS (rad)".into());
-        names
-    }
-
-    /// The floor of each error, in [`Figures::errors`] order.
-    pub fn floors(&self) -> Vec<f64> {
-        let mut floors = vec![ERROR_FLOOR[0]; self.gaits.len()];
-        floors.extend([ERROR_FLOOR[1], ERROR_FLOOR[2], ERROR_FLOOR[2]]);
-        floors
-    }
-
-    /// The largest error of the first candidate's twins, per figure (empty without twins).
-    pub fn twin_spread(&self) -> Vec<f64> {
-        largest(self.twins.iter().map(|(_, e)| e.as_slice()))
-    }
-
-    /// The budget: per figure the largest error of the first candidate (today's configuration)
-    /// and its twins, at least the figure's floor.
-    pub fn budget(&self) -> Vec<f64> {
-        let Some((_, _, _, today)) = self.candidates.first() else {
-            return Vec::new();
-        };
-        let floors = self.floors();
-        let twins = self.twins.iter().map(|(_, e)| e.as_slice());
-        largest(
-            [today.as_slice(), floors.as_slice()]
-                .into_iter()
-                .chain(twins),
-        )
-    }
-
-    /// Whether candidate `i` keeps every error within the budget.
-    pub fn within_budget(&self, i: usize) -> bool {
-        let budget = self.budget();
-        self.candidates
-            .get(i)
-            .is_some_and(|(_, _, _, e)| e.iter().zip(&budget).all(|(e, b)| e <= b))
-    }
-}
-
-/// Measures the reference and every `(name, config)` over `seconds` of every gait
-/// ([`DISPLACEMENT_TIME`] for the harness); the first of `candidates` and its [`twins`] set the
-/// budget.
+/// Measures, for every engine of `engines` and of `candidates`, its fine reference, its today
+/// and today's [`twins`], and every `(name, config)` of `candidates`, each over `seconds` of
+/// every gait ([`DISPLACEMENT_TIME`] for the harness).
 pub fn measure(
     robots: &Path,
+    engines: &[EngineKind],
     candidates: &[(String, WorldConfig)],
     seconds: f64,
     progress: &dyn Fn(&str),
@@ -367,34 +322,46 @@ pub fn measure(
         .iter()
         .map(|g| record_setpoints(&g.robot, seconds))
         .collect::<Result<Vec<_>, _>>()?;
-    progress("reference");
-    let reference = Figures::measure(&gaits, &setpoints, &reference())?;
-    let mut measured = Vec::new();
-    for (name, config) in candidates {
-        progress(name);
-        let figures = Figures::measure(&gaits, &setpoints, config)?;
-        let errors = figures.errors(&reference);
-        measured.push((name.clone(), *config, figures, errors));
-    }
-    let mut twin_errors = Vec::new();
-    if let Some((today_name, today, ..)) = measured.first() {
-        for (name, config) in twins(today) {
-            let name = format!("{today_name} {name}");
-            progress(&name);
-            let figures = Figures::measure(&gaits, &setpoints, &config)?;
-            twin_errors.push((name, figures.errors(&reference)));
+    let mut wanted = engines.to_vec();
+    for (_, config) in candidates {
+        if !wanted.contains(&config.engine) {
+            wanted.push(config.engine);
         }
     }
+    let figures = |name: &str, config: &WorldConfig| {
+        progress(name);
+        Figures::measure(&gaits, &setpoints, config)
+    };
+    let mut measured = Vec::new();
+    for engine in wanted {
+        let today = today(engine);
+        let reference = figures(&format!("{engine} reference"), &reference(engine))?;
+        let today_figures = figures(&format!("{engine} today"), &today)?;
+        let mut twin_figures = Vec::new();
+        for (name, config) in twins(&today) {
+            let name = format!("{engine} {name}");
+            twin_figures.push((name.clone(), figures(&name, &config)?));
+        }
+        measured.push(EngineAccuracy {
+            engine,
+            reference,
+            today: today_figures,
+            twins: twin_figures,
+        });
+    }
+    let candidates = candidates
+        .iter()
+        .map(|(name, config)| Ok((name.clone(), *config, figures(name, config)?)))
+        .collect::<Result<_, BuildError>>()?;
     Ok(AccuracyReport {
         gaits: gaits.into_iter().map(|g| g.name).collect(),
-        reference,
-        candidates: measured,
-        twins: twin_errors,
+        engines: measured,
+        candidates,
     })
 }
 
 /// Per figure the largest of `errors` (each one figure per entry); as long as the longest.
-fn largest<'a>(errors: impl Iterator<Item = &'a [f64]>) -> Vec<f64> {
+pub(crate) fn largest<'a>(errors: impl Iterator<Item = &'a [f64]>) -> Vec<f64> {
     let mut out: Vec<f64> = Vec::new();
     for e in errors {
         if out.len() < e.len() {
@@ -416,84 +383,6 @@ pub enum AccuracyError {
     /// A world did not build.
     #[error("a world of the accuracy harness did not build: {0}")]
     Build(#[from] BuildError),
-}
-
-impl std::fmt::Display for AccuracyReport {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let names = self.error_names();
-        let budget = self.budget();
-        writeln!(
-            f,
-            "accuracy against the reference (8 sweeps, 0.125 ms substeps); budget = the largest \
-             error of the first configuration and its {} twins ({}), floors {:?}",
-            self.twins.len(),
-            self.twins
-                .iter()
-                .map(|(n, _)| n.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            ERROR_FLOOR
-        )?;
-        write!(
-            f,
-            "{:<28}{:>12}{:>16}",
-            "figure", "reference", "twins, largest"
-        )?;
-        for (name, ..) in &self.candidates {
-            write!(f, "{name:>16}")?;
-        }
-        writeln!(f, "{:>12}", "budget")?;
-        let reference_values = reference_values(&self.reference);
-        let spread = self.twin_spread();
-        for (row, name) in names.iter().enumerate() {
-            write!(f, "{name:<28}{:>12.4}", reference_values[row])?;
-            write!(f, "{:>16.3e}", spread.get(row).copied().unwrap_or(f64::NAN))?;
-            for (_, _, _, errors) in &self.candidates {
-                let mark = if errors[row] <= budget[row] { ' ' } else { '!' };
-                write!(f, "{:>15.3e}{mark}", errors[row])?;
-            }
-            writeln!(f, "{:>12.3e}", budget[row])?;
-        }
-        write!(f, "{:<56}", "total displacement error (m)")?;
-        for (_, _, _, errors) in &self.candidates {
-            write!(
-                f,
-                "{:>16.4}",
-                errors[..self.gaits.len()].iter().sum::<f64>()
-            )?;
-        }
-        writeln!(f)?;
-        write!(f, "{:<56}", "replay wall time / first")?;
-        let first = self.candidates.first().map_or(1.0, |c| c.2.wall);
-        for (_, _, figures, _) in &self.candidates {
-            write!(f, "{:>16.3}", figures.wall / first)?;
-        }
-        writeln!(f)?;
-        write!(f, "{:<56}", "within budget (no '!')")?;
-        for i in 0..self.candidates.len() {
-            write!(
-                f,
-                "{:>16}",
-                if self.within_budget(i) { "yes" } else { "no" }
-            )?;
-        }
-        Ok(())
-    }
-}
-
-/// The reference's figure per row of [`AccuracyReport::error_names`]: the displacement's length.
-fn reference_values(reference: &Figures) -> Vec<f64> {
-    let mut values: Vec<f64> = reference
-        .displacements
-        .iter()
-        .map(|d| d[0].hypot(d[1]))
-        .collect();
-    values.extend([
-        reference.step_t90,
-        reference.step_overshoot,
-        reference.tracking_rms,
-    ]);
-    values
 }
 
 /// Why a `--physics` configuration was refused.

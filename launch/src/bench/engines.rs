@@ -1,0 +1,148 @@
+//! `yamor bench` with more than one engine built in: every measurement for each engine, side by
+//! side, with their ratio.
+
+use super::{BenchReport, ProcessBenchSeries};
+use physics_server::EngineKind;
+use protocol::units::TICK;
+
+/// One engine's measurements.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngineBench {
+    /// The engine.
+    pub engine: EngineKind,
+    /// Physics alone and the in-process sim.
+    pub physics: BenchReport,
+    /// `yamor run` against `yamor sim` (with `--processes`).
+    pub processes: Option<ProcessBenchSeries>,
+}
+
+impl EngineBench {
+    /// Simulated seconds per wall second of every row of [`EnginesBenchReport`], in its order:
+    /// physics fixed, physics replayed, the sim, the sim of the run pairs (median), the run
+    /// (median), run / sim (median); NaN where not measured.
+    fn figures(&self) -> [f64; 6] {
+        let median = |figure: fn(&super::ProcessBenchReport) -> f64| {
+            self.processes
+                .as_ref()
+                .map_or(f64::NAN, |p| p.spread(figure).0)
+        };
+        [
+            self.physics.physics_fixed,
+            self.physics.physics_replay,
+            self.physics.full,
+            median(|p| p.sim),
+            median(|p| p.run),
+            median(|p| p.run / p.sim),
+        ]
+    }
+}
+
+/// Every engine's [`EngineBench`], the default first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnginesBenchReport {
+    /// Robot measured.
+    pub robot: String,
+    /// One per engine.
+    pub engines: Vec<EngineBench>,
+}
+
+/// Row names of the side-by-side table.
+const ROWS: [&str; 6] = [
+    "physics alone, fixed setpoints",
+    "physics alone, replayed setpoints",
+    "yamor sim (in process)",
+    "yamor sim (beside the runs, median)",
+    "yamor run (processes, median)",
+    "ratio run / sim (median of pairs)",
+];
+
+impl std::fmt::Display for EnginesBenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let seconds = self.engines.first().map_or(0.0, |e| e.physics.seconds);
+        write!(
+            f,
+            "side by side, '{}', {seconds} s simulated: simulated seconds per wall second",
+            self.robot
+        )?;
+        let pair = self.engines.len() == 2;
+        if pair {
+            write!(
+                f,
+                " ({} / {}: how many times faster)",
+                self.engines[1].engine, self.engines[0].engine
+            )?;
+        }
+        write!(f, "\n  {:<38}", "")?;
+        for e in &self.engines {
+            write!(f, "{:>12}", e.engine.name())?;
+        }
+        if pair {
+            write!(
+                f,
+                "{:>16}",
+                format!("{} / {}", self.engines[1].engine, self.engines[0].engine)
+            )?;
+        }
+        let figures: Vec<[f64; 6]> = self.engines.iter().map(EngineBench::figures).collect();
+        for (row, name) in ROWS.iter().enumerate() {
+            if figures.iter().all(|v| v[row].is_nan()) {
+                continue;
+            }
+            write!(f, "\n  {name:<38}")?;
+            for v in &figures {
+                write!(f, "{:>12.3}", v[row])?;
+            }
+            if pair {
+                write!(f, "{:>16.3}", figures[1][row] / figures[0][row])?;
+            }
+        }
+        write!(f, "\n  {:<38}", "physics per tick, replayed, us")?;
+        for v in &figures {
+            write!(f, "{:>12.1}", TICK / v[1] * 1e6)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bench(engine: EngineKind, speed: f64) -> EngineBench {
+        EngineBench {
+            engine,
+            physics: BenchReport {
+                engine,
+                seconds: 30.0,
+                physics_fixed: speed,
+                physics_replay: speed,
+                full: speed / 2.0,
+            },
+            processes: None,
+        }
+    }
+
+    #[test]
+    fn two_engines_are_printed_side_by_side_with_their_ratio() {
+        let report = EnginesBenchReport {
+            robot: "eleven".into(),
+            engines: vec![
+                bench(EngineKind::Rapier, 20.0),
+                bench(EngineKind::Mujoco, 60.0),
+            ],
+        };
+        let text = report.to_string();
+        let line = text
+            .lines()
+            .find(|l| l.contains("physics alone, fixed"))
+            .expect("the physics row");
+        let numbers: Vec<f64> = line
+            .split_whitespace()
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        assert_eq!(numbers, vec![20.0, 60.0, 3.0], "{text}");
+        // Without --processes there are no run rows; 10 ms at 20 simulated s per s is 500 us.
+        assert!(!text.contains("yamor run"), "{text}");
+        assert!(text.contains("500.0"), "{text}");
+    }
+}
