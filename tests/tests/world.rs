@@ -46,6 +46,7 @@ fn a_world_section_and_its_changes_give_bit_identical_runs_and_are_recorded_at_t
     // world.toml records every value in force, defaults filled in.
     let recorded = read(&sim_dir, "world.toml");
     for needle in [
+        "engine = \"rapier\"",
         "friction = 0.8",
         "gravity = 9.0",
         "stall_torque = 1.1",
