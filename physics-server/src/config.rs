@@ -116,6 +116,10 @@ pub struct WorldConfig {
     /// Where the root module's frame starts in the ground plane, m (the origin in every run;
     /// tests place a robot elsewhere on a relief). The robot is lifted onto the ground there.
     pub start: [f64; 2],
+    /// Length of one MuJoCo step, s (the MuJoCo engine only; `crate::mjcf`): 2 ms, five per tick,
+    /// with the implicitfast integrator. A tick takes the whole number of steps nearest to
+    /// `tick / mujoco_step`.
+    pub mujoco_step: f64,
     /// Hold the root module's body fixed in space (servo tests and benchmarks, not locomotion).
     pub fixed_root: bool,
     /// The servo of every module.
@@ -141,6 +145,7 @@ impl Default for WorldConfig {
             ground: true,
             terrain: protocol::scenario::Terrain::default(),
             start: [0.0, 0.0],
+            mujoco_step: crate::mjcf::STEP,
             fixed_root: false,
             servo: ServoConfig::default(),
         }
@@ -267,6 +272,7 @@ impl WorldConfig {
             });
         }
         positive("ground_contact_hz", self.ground_contact_hz)?;
+        positive("mujoco_step", self.mujoco_step)?;
         finite("terrain.slope", self.terrain.slope)?;
         finite("terrain.slope_direction", self.terrain.slope_direction)?;
         finite("start", self.start[0])?;

@@ -41,6 +41,7 @@ mod engine;
 mod error;
 pub mod faults;
 mod layout;
+pub mod mjcf;
 pub mod node;
 pub mod poses;
 pub mod records;

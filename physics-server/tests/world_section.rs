@@ -13,10 +13,12 @@ fn section(text: &str) -> WorldSection {
 }
 
 /// A chain of four modules held out horizontally from a fixed root body, no ground: the root's
-/// hinge carries the weight of the three modules beyond it plus its own lever, about
-/// 2.45 N x (0.07 + 0.16 + 0.26) m = 1.2 N m, more than the 0.73 N m servo can give and well
-/// within a 3 N m servo. The weaker servo's joint sags far; the stronger one holds the chain
-/// within the PD law's static error (torque / stiffness = 1.2 / 5 = 0.24 rad at most).
+/// hinge carries its own lever and the three modules beyond it, a moment of
+/// 9.81 m/s^2 x 0.1516 kg m = 1.49 N m while the chain is horizontal (less as it droops), more
+/// than the 0.73 N m servo can give and well within a 3 N m servo. The weaker servo's joint sags
+/// far; the stronger one holds the chain within the PD law's static error (torque / stiffness =
+/// 1.49 / 5 = 0.3 rad at most; MuJoCo's hinge settles at 0.252 rad where its actuator gives
+/// k e = 1.26 N m, rapier's at 0.240 rad).
 #[test]
 fn a_stronger_servo_lifts_a_limb_that_the_default_cannot() {
     for &engine in engines() {
@@ -26,7 +28,7 @@ fn a_stronger_servo_lifts_a_limb_that_the_default_cannot() {
             default > 0.5,
             "{engine}: the 0.73 N m servo holds the limb at {default} rad"
         );
-        assert!(strong < 0.25, "{engine}: the 3 N m servo sags {strong} rad");
+        assert!(strong < 0.3, "{engine}: the 3 N m servo sags {strong} rad");
     }
 }
 
