@@ -79,7 +79,7 @@ impl std::fmt::Display for EnginesBenchReport {
         if pair {
             write!(
                 f,
-                "{:>16}",
+                "{:>18}",
                 format!("{} / {}", self.engines[1].engine, self.engines[0].engine)
             )?;
         }
@@ -93,7 +93,7 @@ impl std::fmt::Display for EnginesBenchReport {
                 write!(f, "{:>12.3}", v[row])?;
             }
             if pair {
-                write!(f, "{:>16.3}", figures[1][row] / figures[0][row])?;
+                write!(f, "{:>18.3}", figures[1][row] / figures[0][row])?;
             }
         }
         write!(f, "\n  {:<38}", "physics per tick, replayed, us")?;
