@@ -23,18 +23,15 @@
 use crate::config::WorldConfig;
 use crate::error::BuildError;
 use crate::layout::{Layout, layout, lever_body};
-use crate::terrain::place;
+use crate::terrain::{ReliefGrid, STEP_DEPTH, StepBox, place, step_boxes};
 use protocol::geometry::{HINGE_LIMIT, Part};
-use protocol::scenario::{Relief, SAMPLES_PER_WAVELENGTH};
-use rapier3d::na::{Isometry3, Vector3};
+use protocol::scenario::Relief;
+use rapier3d::na::Isometry3;
 use std::fmt::Write;
 
 /// Length of one MuJoCo step, s: 2 ms (5 per 10 ms tick; 1 ms halves the error against MuJoCo's
 /// own fine reference at twice the cost, docs/model.md).
 pub const STEP: f64 = 0.002;
-
-/// Depth of a step's box below the lowest level, m (as the rapier ground's, `terrain.rs`).
-const STEP_DEPTH: f64 = 0.05;
 
 /// MuJoCo steps per tick under `config`: the whole number nearest `tick / mujoco_step`, at
 /// least 1.
@@ -255,13 +252,6 @@ fn pose_attributes(pose: &Isometry3<f64>) -> String {
     )
 }
 
-/// Samples per side of the rough relief's height field, and their spacing, m: the grid of the
-/// rapier heightfield (`terrain.rs`), 16 samples per wavelength over the extent.
-fn grid(wavelength: f64, extent: f64) -> (usize, f64) {
-    let cells = ((extent / wavelength * SAMPLES_PER_WAVELENGTH).ceil() as usize).max(1);
-    (cells + 1, extent / cells as f64)
-}
-
 /// The rough relief's height field asset: MuJoCo's first row lies at `y = +extent / 2`, its rows
 /// run towards `-y` and its columns from `x = -extent / 2` towards `+x`; MuJoCo scales the elevations to `[0, 1]` of the field's height, so the geom sits
 /// at the lowest sample and the field is as tall as the samples' spread.
@@ -272,8 +262,8 @@ fn write_hfield_asset(x: &mut String, relief: &Relief) {
     else {
         return;
     };
-    let (n, cell) = grid(wavelength, extent);
-    let at = |k: usize| -extent / 2.0 + cell * k as f64;
+    let grid = ReliefGrid::new(wavelength, extent);
+    let (n, at) = (grid.samples, |k: usize| grid.at(k));
     let (lo, hi) = hfield_range(relief, n, &at);
     let _ = write!(
         x,
@@ -316,32 +306,24 @@ fn write_ground(x: &mut String, relief: &Relief) {
         Relief::Rough {
             wavelength, extent, ..
         } => {
-            let (n, cell) = grid(wavelength, extent);
-            let at = |k: usize| -extent / 2.0 + cell * k as f64;
-            let (lo, _) = hfield_range(relief, n, &at);
+            let grid = ReliefGrid::new(wavelength, extent);
+            let (lo, _) = hfield_range(relief, grid.samples, &|k| grid.at(k));
             let _ = writeln!(
                 x,
                 "    <geom name=\"relief\" type=\"hfield\" hfield=\"relief\" pos=\"0 0 {lo}\" rgba=\"0.55 0.5 0.45 1\"/>"
             );
         }
-        Relief::Steps {
-            height,
-            spacing,
-            extent,
-        } => {
-            let last = relief.last_step();
-            let bottom = relief.lowest() - STEP_DEPTH;
-            for k in -last..=last {
-                let top = height * k as f64;
-                let half = Vector3::new(spacing / 2.0, extent / 2.0, (top - bottom) / 2.0);
+        Relief::Steps { .. } => {
+            for StepBox {
+                index,
+                half,
+                centre,
+            } in step_boxes(relief)
+            {
                 let _ = writeln!(
                     x,
-                    "    <geom name=\"step{k}\" type=\"box\" size=\"{} {} {}\" pos=\"{} 0 {}\" rgba=\"0.55 0.5 0.45 1\"/>",
-                    half.x,
-                    half.y,
-                    half.z,
-                    spacing * k as f64,
-                    (top + bottom) / 2.0
+                    "    <geom name=\"step{index}\" type=\"box\" size=\"{} {} {}\" pos=\"{} {} {}\" rgba=\"0.55 0.5 0.45 1\"/>",
+                    half[0], half[1], half[2], centre[0], centre[1], centre[2]
                 );
             }
         }

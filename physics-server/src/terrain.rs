@@ -10,8 +10,78 @@
 //! A slope is not a collider: it turns gravity (`Terrain::up`), in [`crate::RobotWorld`].
 
 use crate::layout::Layout;
-use protocol::scenario::Relief;
+use protocol::scenario::{Relief, SAMPLES_PER_WAVELENGTH};
 use rapier3d::na::{Point3, Translation3, Vector3};
+
+/// Thickness of a step's box below the lowest level, m: thick enough that no module tunnels
+/// through it in one 5 ms step. MuJoCo's height field takes it as its base's depth too.
+pub(crate) const STEP_DEPTH: f64 = 0.05;
+
+/// The sample grid of a rough relief's height field, the same in every engine:
+/// [`SAMPLES_PER_WAVELENGTH`] samples per wavelength over the extent, sample `k` of a row or
+/// column at [`ReliefGrid::at`]`(k)`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ReliefGrid {
+    /// Samples per side.
+    pub samples: usize,
+    /// Spacing of the samples, m.
+    pub cell: f64,
+    /// Side of the sampled square, m.
+    pub extent: f64,
+}
+
+impl ReliefGrid {
+    /// The grid of a rough relief of `wavelength` over `extent` (both m).
+    pub(crate) fn new(wavelength: f64, extent: f64) -> ReliefGrid {
+        let cells = ((extent / wavelength * SAMPLES_PER_WAVELENGTH).ceil() as usize).max(1);
+        ReliefGrid {
+            samples: cells + 1,
+            cell: extent / cells as f64,
+            extent,
+        }
+    }
+
+    /// Coordinate of sample `k` along a side, m, from `-extent / 2` to `extent / 2`.
+    pub(crate) fn at(&self, k: usize) -> f64 {
+        -self.extent / 2.0 + self.cell * k as f64
+    }
+}
+
+/// One step of a staircase relief as a box, m: its half extents and its centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct StepBox {
+    /// Step number, negative below the origin's step.
+    pub index: i64,
+    /// Half extents along x, y, z, m.
+    pub half: [f64; 3],
+    /// Centre, m.
+    pub centre: [f64; 3],
+}
+
+/// The boxes of a staircase relief, one per step, each reaching [`STEP_DEPTH`] below the lowest
+/// step; none for another relief.
+pub(crate) fn step_boxes(relief: &Relief) -> Vec<StepBox> {
+    let Relief::Steps {
+        height,
+        spacing,
+        extent,
+    } = *relief
+    else {
+        return Vec::new();
+    };
+    let last = relief.last_step();
+    let bottom = relief.lowest() - STEP_DEPTH;
+    (-last..=last)
+        .map(|k| {
+            let top = height * k as f64;
+            StepBox {
+                index: k,
+                half: [spacing / 2.0, extent / 2.0, (top - bottom) / 2.0],
+                centre: [spacing * k as f64, 0.0, (top + bottom) / 2.0],
+            }
+        })
+        .collect()
+}
 
 /// Samples per side of a part's footprint when looking for the highest ground under it: 1 cm
 /// apart or closer for a module's parts, finer than any relief's features (a wave of at least

@@ -95,9 +95,15 @@ pub enum ChainBenchError {
     /// The generated robot or its scenario was refused.
     #[error("the generated chain: {0}")]
     Robot(String),
-    /// A run failed.
+    /// A run failed (boxed: a run's error is large, and this one is returned on every path).
     #[error(transparent)]
-    Run(#[from] ProcessBenchError),
+    Run(Box<ProcessBenchError>),
+}
+
+impl From<ProcessBenchError> for ChainBenchError {
+    fn from(e: ProcessBenchError) -> Self {
+        ChainBenchError::Run(Box::new(e))
+    }
 }
 
 /// The robot file of a chain of `n` modules, head first: every hinge a pitch joint, every
