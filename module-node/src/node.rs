@@ -97,7 +97,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         let k = tick.header.tick;
         if session.begin(k) == Begin::Die {
             tracing::error!(tick = k, "the scenario kills this module now");
-            let rejected = refused.get() + session.firmware().rejected() + barrier.rejected();
+            let rejected = rejected_total(refused.get(), &session, &barrier);
             if let Err(e) = rejections::add(&options.run_dir, &me_name, rejected) {
                 tracing::error!("cannot count the rejected messages: {e}");
             }
@@ -161,7 +161,7 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         barrier.answer(k, AnswerKind::Setpoint, out.setpoint)?;
         report.ticks += 1;
     }
-    report.rejected = refused.get() + session.firmware().rejected() + barrier.rejected();
+    report.rejected = rejected_total(refused.get(), &session, &barrier);
     rejections::add(&options.run_dir, &me_name, report.rejected)?;
     Ok(report)
 }
@@ -174,4 +174,9 @@ fn subscribe(
     parent
         .map(|p| Ok((p, bus.state_subscriber(p)?)))
         .transpose()
+}
+
+/// Every message this process refused: `refused` by this loop, the firmware's and the barrier's.
+fn rejected_total(refused: u64, session: &ModuleSession, barrier: &Participant) -> u64 {
+    refused + session.firmware().rejected() + barrier.rejected()
 }
