@@ -3,12 +3,15 @@
 use crate::coupling::Coupling;
 use crate::initial::random_initial_state;
 use crate::integrator::Rkf45;
+use crate::learner::ModuleLearner;
 use crate::oscillator::{Oscillator, OscillatorState};
 use crate::parent::ParentView;
 use protocol::clock::{FirmwareTiming, ModuleClock, ParentState};
 use protocol::fault::{self, FailedSet};
 use protocol::geometry::HINGE_LIMIT;
-use protocol::message::{ParameterMessage, SetpointMessage, StateMessage, Tick};
+use protocol::message::{
+    FitnessMessage, ParameterMessage, SetpointMessage, StateMessage, Tick,
+};
 use protocol::units::{EnergyOutOfRange, TAU, check_energy};
 use protocol::{ModuleIndex, Robot, Role};
 use std::sync::Arc;
@@ -83,6 +86,8 @@ pub enum Inbound {
     },
     /// New CPG parameters from the master.
     Parameters(ParameterMessage),
+    /// The fitness of an evaluation, for the module's own learner (`learner = "distributed"`).
+    Fitness(FitnessMessage),
 }
 
 /// What a module sends during one tick.
@@ -126,6 +131,11 @@ pub struct Firmware {
     integration_failures: u64,
     /// The robot, to re-route when the topology changes (`None`: the topology is ignored).
     robot: Option<Arc<Robot>>,
+    /// The module's own learner (`learner = "distributed"`): once it has set genes, it owns them
+    /// and the master's parameters are not applied.
+    learner: Option<ModuleLearner>,
+    /// The learner changed since [`Firmware::take_learner_change`] last looked.
+    learner_changed: bool,
 }
 
 impl Firmware {
@@ -143,7 +153,57 @@ impl Firmware {
             rejected: 0,
             integration_failures: 0,
             robot: None,
+            learner: None,
+            learner_changed: false,
             config,
+        }
+    }
+
+    /// The firmware with its own learner (`learner = "distributed"`).
+    pub fn with_learner(mut self, learner: Option<ModuleLearner>) -> Firmware {
+        self.learner = learner;
+        self
+    }
+
+    /// The firmware of a restarted module resuming `learner` from its checkpoint: it runs the
+    /// genes the learner had set again.
+    pub fn resuming(mut self, learner: ModuleLearner) -> Firmware {
+        if let Some(genes) = learner.in_force() {
+            self.set_genes(genes);
+        }
+        self.learner = Some(learner);
+        self
+    }
+
+    /// The module's own learner, if it runs one.
+    pub fn learner(&self) -> Option<&ModuleLearner> {
+        self.learner.as_ref()
+    }
+
+    /// The learner, if it changed since the last call (what a module saves in its checkpoint).
+    pub fn take_learner_change(&mut self) -> Option<&ModuleLearner> {
+        std::mem::take(&mut self.learner_changed)
+            .then_some(self.learner.as_ref())
+            .flatten()
+    }
+
+    /// Runs (E rad^2, phi rad) from now on, without a reset (the learner's genes are in range).
+    fn set_genes(&mut self, (energy, phase): (f64, f64)) {
+        if let Some(osc) = &mut self.oscillator {
+            osc.energy = energy;
+        }
+        self.coupling.phase = phase;
+    }
+
+    /// Hands a fitness to the learner and runs the genes it sets.
+    fn hear_fitness(&mut self, f: FitnessMessage) {
+        let running = (
+            self.oscillator.map_or(self.config.energy, |o| o.energy),
+            self.coupling.phase,
+        );
+        if let Some(genes) = self.learner.as_mut().and_then(|l| l.hear(f, running)) {
+            self.set_genes(genes);
+            self.learner_changed = true;
         }
     }
 
@@ -224,7 +284,7 @@ impl Firmware {
         }
         let mut relay = None;
         // The topology first, so that states are judged by the new route; then states, then
-        // parameters. The order of arrival within a tick does not matter.
+        // parameters, then the fitness (a master message carries the vector before it). The order of arrival within a tick does not matter.
         for message in inbox {
             if let Inbound::Topology(failed) = *message {
                 self.apply_topology(failed);
@@ -237,11 +297,14 @@ impl Firmware {
                         relay = Some(state);
                     }
                 }
+                Inbound::Parameters(_)
+                    if self.learner.as_ref().is_some_and(|l| l.in_force().is_some()) => {}
                 Inbound::Parameters(p) => {
                     if self.apply_parameters(p).is_err() {
                         self.rejected += 1;
                     }
                 }
+                Inbound::Fitness(f) => self.hear_fitness(f),
                 Inbound::Topology(_) => {}
             }
         }

@@ -18,7 +18,7 @@
 use crate::firmware::{Firmware, Inbound, Outbound};
 use protocol::fault::FailedSet;
 use protocol::link::{Endpoint, Fate, Link, LinkPlan};
-use protocol::message::{ParameterMessage, StateMessage, Tick};
+use protocol::message::{FitnessMessage, MasterBroadcast, ParameterMessage, StateMessage, Tick};
 use protocol::{ModuleIndex, Robot};
 
 /// A message on its way, due at a tick.
@@ -116,30 +116,32 @@ impl<T: Clone> LinkedQueue<T> {
     }
 }
 
-/// A message from the master, as one module receives it: its sequence number and the entries
-/// for this module. (The sequence numbers are shared by every kind of master message, so a
-/// later kind, such as a topology update, can ride on the same acknowledgement.)
+/// A message from the master, as one module receives it: its sequence number, the entries
+/// for this module and the fitness, if any. (The sequence numbers are shared by every kind of
+/// master message, so a later kind, such as a topology update, can ride on the same
+/// acknowledgement.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct MasterMessage {
     /// Sequence number, > 0, increasing with every new vector (a resend keeps its number).
     pub seq: u64,
     /// The vector's entries addressed to this module.
     pub parameters: Vec<ParameterMessage>,
+    /// The latest evaluation's fitness (`learner = "distributed"`).
+    pub fitness: Option<FitnessMessage>,
 }
 
 impl MasterMessage {
-    /// Vector number `seq` as module `module` takes it in: its own entries only.
-    pub fn for_module(
-        module: ModuleIndex,
-        seq: u64,
-        vector: impl IntoIterator<Item = ParameterMessage>,
-    ) -> MasterMessage {
+    /// The master's `message` as module `module` takes it in: its own entries only.
+    pub fn for_module(module: ModuleIndex, message: &MasterBroadcast) -> MasterMessage {
         MasterMessage {
-            seq,
-            parameters: vector
-                .into_iter()
+            seq: message.seq,
+            parameters: message
+                .parameters
+                .iter()
                 .filter(|p| p.module_index() == module)
+                .copied()
                 .collect(),
+            fitness: message.fitness,
         }
     }
 }
@@ -284,6 +286,7 @@ impl ModuleInbox {
                 self.applied = m.seq;
                 self.inbox
                     .extend(m.parameters.iter().copied().map(Inbound::Parameters));
+                self.inbox.extend(m.fitness.map(Inbound::Fitness));
             }
         }
         let mut out = firmware.step(tick, &self.inbox);

@@ -11,15 +11,19 @@
 //!   its delivery tick; both runners feed the firmware through it.
 //! - [`BusHistory`]: what the bus keeps for a restarted module, handed to its fresh inbox the
 //!   same way by both runners.
+//! - [`ModuleLearner`]: a module's own learner (`learner = "distributed"`), fed the fitness the
+//!   master broadcasts; [`checkpoint`] saves it for a restarted module.
 //! - [`ModuleSession`]: one module process's life in a run without IO (its death, its silent
 //!   wait as a restarted process, its history); `node.rs` only moves messages to and from it.
 
+pub mod checkpoint;
 mod coupling;
 mod firmware;
 mod history;
 mod inbox;
 mod initial;
 mod integrator;
+pub mod learner;
 mod network;
 pub mod node;
 mod oscillator;
@@ -32,6 +36,7 @@ pub use history::BusHistory;
 pub use inbox::{LinkCounts, LinkedQueue, MasterMessage, ModuleInbox};
 pub use initial::random_initial_state;
 pub use integrator::{Rkf45, StepStats};
+pub use learner::{DistributedSetup, ModuleLearner, SharedReward};
 pub use network::CpgNetwork;
 pub use oscillator::{Oscillator, OscillatorState};
 pub use parent::ParentView;

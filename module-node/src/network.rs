@@ -13,10 +13,11 @@
 use crate::firmware::{Firmware, Outbound};
 use crate::history::BusHistory;
 use crate::inbox::{MasterMessage, ModuleInbox};
+use crate::learner::DistributedSetup;
 use protocol::clock::FirmwareTiming;
 use protocol::fault::FailedSet;
 use protocol::link::LinkPlan;
-use protocol::message::{ParameterMessage, SetpointMessage, Tick};
+use protocol::message::{MasterBroadcast, ParameterMessage, SetpointMessage, Tick};
 use protocol::{ModuleIndex, Robot};
 use std::sync::Arc;
 
@@ -38,7 +39,9 @@ pub struct CpgNetwork {
     last_seq: u64,
     /// What the bus keeps for a new listener: the master's latest vector and topology, with the
     /// ticks they were sent in.
-    latest_vector: Option<(Tick, u64, Vec<ParameterMessage>)>,
+    latest_vector: Option<(Tick, MasterBroadcast)>,
+    /// How every module's own learner is set up (`learner = "distributed"`).
+    learners: Option<DistributedSetup>,
     latest_topology: Option<(Tick, FailedSet)>,
 }
 
@@ -79,6 +82,7 @@ impl CpgNetwork {
             retired_rejected: vec![0; n],
             latest_vector: None,
             latest_topology: None,
+            learners: None,
             firmwares,
             next_tick: 0,
             last_seq: 0,
@@ -116,19 +120,27 @@ impl CpgNetwork {
         self.next_tick
     }
 
-    /// Broadcasts the master's parameter vector number `seq`, sent during tick `sent`: every
-    /// live module takes in its entries through its own master link.
-    pub fn send_vector(&mut self, sent: Tick, seq: u64, vector: &[ParameterMessage]) {
-        self.last_seq = self.last_seq.max(seq);
-        self.latest_vector = Some((sent, seq, vector.to_vec()));
+    /// Every oscillating module runs its own learner as `setup` says (`learner =
+    /// "distributed"`), from tick 0.
+    pub fn with_learners(mut self, setup: Option<DistributedSetup>) -> CpgNetwork {
+        for (i, fw) in self.firmwares.iter_mut().enumerate() {
+            let learner = setup.and_then(|s| s.learner(&self.robot, i));
+            *fw = fw.clone().with_learner(learner);
+        }
+        self.learners = setup;
+        self
+    }
+
+    /// Broadcasts the master's `message`, sent during tick `sent`: every live module takes in
+    /// its entries through its own master link.
+    pub fn send_vector(&mut self, sent: Tick, message: &MasterBroadcast) {
+        self.last_seq = self.last_seq.max(message.seq);
         for (i, inbox) in self.inboxes.iter_mut().enumerate() {
             if !self.dead[i] {
-                inbox.master(
-                    sent,
-                    MasterMessage::for_module(i, seq, vector.iter().copied()),
-                );
+                inbox.master(sent, MasterMessage::for_module(i, message));
             }
         }
+        self.latest_vector = Some((sent, message.clone()));
     }
 
     /// Sends one module new parameters as a master message of its own (the next sequence
@@ -143,6 +155,7 @@ impl CpgNetwork {
                 MasterMessage {
                     seq,
                     parameters: vec![p],
+                    fitness: None,
                 },
             );
         }
@@ -173,17 +186,19 @@ impl CpgNetwork {
             return;
         };
         self.retired_rejected[module] += self.firmwares[module].rejected();
+        // The learner resumes from its checkpoint: the dead module's learner, as it was saved.
+        let fw = match self.firmwares[module].learner() {
+            Some(saved) => fw.resuming(saved.clone()),
+            None => fw.with_learner(self.learners.and_then(|s| s.learner(&self.robot, module))),
+        };
         self.firmwares[module] = fw.starting_at(self.next_tick);
         self.dead[module] = false;
         let mut history = BusHistory::default();
         if let Some((sent, topology)) = self.latest_topology {
             history.keep_topology(sent, topology);
         }
-        if let Some((sent, seq, vector)) = &self.latest_vector {
-            history.keep_vector(
-                *sent,
-                MasterMessage::for_module(module, *seq, vector.iter().copied()),
-            );
+        if let Some((sent, message)) = &self.latest_vector {
+            history.keep_vector(*sent, MasterMessage::for_module(module, message));
         }
         self.inboxes[module] = history.fresh_inbox(&self.robot, module, &self.links);
     }

@@ -12,6 +12,7 @@
 //! the tick both runners switch their link at (see [`crate::ModuleInbox`]). It also listens to
 //! the master's topology and vectors.
 
+use crate::checkpoint::{self, ModuleCheckpointError};
 use crate::inbox::MasterMessage;
 use crate::session::{Begin, Heard, ModuleSession};
 use protocol::bus::{
@@ -55,6 +56,8 @@ pub enum ModuleError {
     Tick(#[from] TickError),
     #[error(transparent)]
     Record(#[from] protocol::run_files::RecordError),
+    #[error(transparent)]
+    Checkpoint(#[from] ModuleCheckpointError),
 }
 
 /// What a module process did.
@@ -77,6 +80,9 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
     let scenario = Scenario::load(&RunFile::Scenario.path(&options.run_dir))?;
     let me = options.module;
     let mut session = ModuleSession::new(&scenario, me).ok_or(ModuleError::NoSuchModule(me))?;
+    if let Some(learner) = checkpoint::load(&options.run_dir, me)? {
+        session.resume_learner(learner);
+    }
     let bus = Bus::open_as(ProcessName::Module(me), &options.bus, scenario.robot.len())?;
     let run_id = options.run_id;
     let mut barrier = Participant::new(&bus, Sender::Module(me), run_id, options.silence_timeout)?;
@@ -132,8 +138,8 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
                 continue;
             }
             match decode_parameters(sample.payload()) {
-                Some((seq, vector)) => {
-                    let message = MasterMessage::for_module(me, seq, vector);
+                Some(message) => {
+                    let message = MasterMessage::for_module(me, &message);
                     session.hear(Heard::Vector(header.tick, message));
                 }
                 None => reject(Rejected::Malformed("parameter vector")),
@@ -142,6 +148,9 @@ pub fn run(options: &ModuleOptions, stop: &AtomicBool) -> Result<ModuleReport, M
         let Some(out) = session.step(k) else {
             continue; // a restarted module waits for its tick, silent
         };
+        if let Some(learner) = session.learner_to_save() {
+            checkpoint::save(&options.run_dir, me, learner)?;
+        }
         // Re-routed during this tick: listen to the new delivery parent from now on, before
         // answering, so that it hears everything that parent sends from the next tick on.
         if session.state_source() != state_subscriber.as_ref().map(|(p, _)| *p) {

@@ -7,6 +7,7 @@
 use crate::firmware::{Firmware, Outbound};
 use crate::history::BusHistory;
 use crate::inbox::{MasterMessage, ModuleInbox};
+use crate::learner::{DistributedSetup, ModuleLearner};
 use protocol::fault::FailedSet;
 use protocol::link::LinkPlan;
 use protocol::message::{StateMessage, Tick};
@@ -76,13 +77,17 @@ pub struct ModuleSession {
     /// What was heard and not yet handed on; a restarted process that lags may hear the next
     /// tick's states before its start: they wait here for it.
     heard: Vec<Heard>,
+    /// The learner a restarted process resumes at its start (from its checkpoint).
+    resumed: Option<ModuleLearner>,
 }
 
 impl ModuleSession {
     /// Module `me` of `scenario`'s robot; `None` if the robot has no such module.
     pub fn new(scenario: &Scenario, me: ModuleIndex) -> Option<ModuleSession> {
         let robot = Arc::new(scenario.robot.clone());
-        let firmware = Firmware::for_robot(&robot, me, scenario.file.seed, &scenario.timing())?;
+        let learner = DistributedSetup::of(scenario).and_then(|s| s.learner(&robot, me));
+        let firmware = Firmware::for_robot(&robot, me, scenario.file.seed, &scenario.timing())?
+            .with_learner(learner);
         Some(ModuleSession {
             inbox: ModuleInbox::new(&robot, me, &scenario.links),
             robot,
@@ -94,6 +99,7 @@ impl ModuleSession {
             history: None,
             begins: None,
             heard: Vec::new(),
+            resumed: None,
         })
     }
 
@@ -146,6 +152,9 @@ impl ModuleSession {
             let history = self.history.take().unwrap_or_default();
             self.inbox = history.fresh_inbox(&self.robot, self.me, &self.links);
             self.firmware = self.firmware.clone().starting_at(k);
+            if let Some(learner) = self.resumed.take() {
+                self.firmware = self.firmware.clone().resuming(learner);
+            }
             tracing::warn!(tick = k, "restarted: joining the run");
         }
         for h in self.heard.drain(..).filter(|h| !held(h)) {
@@ -158,6 +167,18 @@ impl ModuleSession {
     /// its one state subscription on it, switching at the end of the tick this changes.
     pub fn state_source(&self) -> Option<ModuleIndex> {
         self.inbox.state_source()
+    }
+
+    /// A process that replaces a dead one resumes `learner` (its checkpoint) at its start; a
+    /// process that begins at tick 0 ignores it.
+    pub fn resume_learner(&mut self, learner: ModuleLearner) {
+        self.resumed = Some(learner);
+    }
+
+    /// The module's learner, if it changed in the tick just stepped: the process saves it in
+    /// its checkpoint before it answers.
+    pub fn learner_to_save(&mut self) -> Option<&ModuleLearner> {
+        self.firmware.take_learner_change()
     }
 
     /// The firmware.

@@ -93,3 +93,57 @@ impl ParameterMessage {
 }
 
 pub use crate::pose::Pose;
+
+/// The fitness of one evaluation, broadcast by the master to every module's own learner
+/// (`learner = "distributed"`, docs/learners.md): the only thing a module learns of the others.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FitnessMessage {
+    /// The evaluation measured, from 0 over the run (the master's `evaluations.csv` index).
+    pub evaluation: u64,
+    /// The first evaluation of the optimisation it belongs to: 0, or the first after the latest
+    /// change of the failed modules (the learners start again on the damaged body).
+    pub segment: u64,
+    /// The speed measured, m/s (the fitness estimator's, paper Section V.C).
+    pub fitness: f64,
+}
+
+/// Why a fitness message is refused.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum FitnessRejected {
+    #[error("fitness {0} is not a finite speed of at most {MAX_FITNESS} m/s")]
+    Fitness(f64),
+    #[error("evaluation {evaluation} comes before its optimisation's first, {segment}")]
+    Segment { evaluation: u64, segment: u64 },
+}
+
+/// Largest speed a fitness message may carry, m/s (a module walks at most a few cm/s).
+pub const MAX_FITNESS: f64 = 100.0;
+
+impl FitnessMessage {
+    /// Checks that the message is one a master sends.
+    pub fn check(&self) -> Result<(), FitnessRejected> {
+        if !(self.fitness.is_finite() && self.fitness.abs() <= MAX_FITNESS) {
+            return Err(FitnessRejected::Fitness(self.fitness));
+        }
+        if self.evaluation < self.segment {
+            return Err(FitnessRejected::Segment {
+                evaluation: self.evaluation,
+                segment: self.segment,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One message of the master's broadcast (`yamor/parameters`): the whole parameter vector with
+/// its sequence number, and the latest fitness when the modules learn (every kind of master
+/// message shares the sequence numbers, so one acknowledgement covers both).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MasterBroadcast {
+    /// Sequence number, > 0 (see `master_node::Broadcast`).
+    pub seq: u64,
+    /// Every module's parameters.
+    pub parameters: Vec<ParameterMessage>,
+    /// The fitness of the latest evaluation (`learner = "distributed"` only).
+    pub fitness: Option<FitnessMessage>,
+}

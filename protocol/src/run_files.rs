@@ -50,6 +50,9 @@ pub enum RunFile {
     MasterCheckpoint,
     /// `master.deaths`: the scheduled master deaths already done.
     MasterDeaths,
+    /// `checkpoints/`: each module's learner state (`learner = "distributed"`),
+    /// `module-<n>.checkpoint`, to resume from after its death.
+    ModuleCheckpoints,
     /// `logs/`: one log per process, and the supervisor's.
     Logs,
     /// `rejected/`: each process's count of the messages it rejected, `<process>.toml`, summed
@@ -80,6 +83,7 @@ impl RunFile {
             RunFile::BestRobot => "best-robot.toml",
             RunFile::MasterCheckpoint => "master.checkpoint",
             RunFile::MasterDeaths => "master.deaths",
+            RunFile::ModuleCheckpoints => "checkpoints",
             RunFile::Logs => "logs",
             RunFile::Rejected => "rejected",
         }

@@ -39,11 +39,10 @@ pub fn genes_from_robot(robot: &Robot, symmetric: bool) -> Vec<Gene> {
         }
         let energy_key = symmetric.then_some((module.gene, GeneKind::Energy));
         add(&mut genes, energy_key, GeneKind::Energy, index);
-        let Some(parent) = module.parent() else {
+        if module.parent().is_none() {
             continue;
-        };
-        let parent_mirrored = robot.modules.get(parent).is_some_and(|p| p.mirrored);
-        let limb_start = module.mirrored && !parent_mirrored;
+        }
+        let limb_start = robot.is_limb_start(index);
         let phase_key = (symmetric && !limb_start).then_some((module.gene, GeneKind::Phase));
         add(&mut genes, phase_key, GeneKind::Phase, index);
     }

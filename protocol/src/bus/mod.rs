@@ -9,7 +9,7 @@
 //! | `yamor/tick` | physics server | modules, master | [`TickMessage`] |
 //! | `yamor/answer` | modules, master | physics server | [`Answer`] |
 //! | `yamor/state/<i>` | module i | the modules whose delivery parent it is (its children, until a re-routing) | [`StateEnvelope`] |
-//! | `yamor/parameters` | master | modules (history 1: a late joiner gets the last vector) | postcard bytes of `Vec<ParameterMessage>`, [`Header`] as user header |
+//! | `yamor/parameters` | master | modules (history 1: a late joiner gets the last vector) | postcard bytes of a [`crate::message::MasterBroadcast`] (the vector, and the fitness when the modules learn), [`Header`] as user header |
 //!
 //! Isolation: every run has its own domain ([`BusDomain`]: an iceoryx2 prefix and root folder),
 //! so concurrent runs never see each other.

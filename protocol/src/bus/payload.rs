@@ -8,7 +8,7 @@ use crate::robot::MAX_MODULES;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of the bus protocol; a message of another version is rejected.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// Carried by every message.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]

@@ -3,7 +3,7 @@
 use super::BusDomain;
 use super::bell::{Bell, BellError, BellName};
 use super::payload::{Answer, Header, StateEnvelope, TickMessage, TopologyMessage};
-use crate::message::ParameterMessage;
+use crate::message::MasterBroadcast;
 use crate::names::ProcessName;
 use iceoryx2::node::NodeView;
 use iceoryx2::port::publisher::Publisher;
@@ -548,12 +548,17 @@ pub fn state_service(module: usize) -> String {
     format!("yamor/state/{module}")
 }
 
-/// Encodes a parameter vector with its sequence number for the parameter service.
-pub fn encode_parameters(seq: u64, parameters: &[ParameterMessage]) -> Result<Vec<u8>, BusError> {
-    postcard::to_allocvec(&(seq, parameters)).map_err(BusError::send(PARAMETERS))
+/// Encodes one message of the master's broadcast for the parameter service.
+pub fn encode_parameters(message: &MasterBroadcast) -> Result<Vec<u8>, BusError> {
+    postcard::to_allocvec(message).map_err(BusError::send(PARAMETERS))
 }
 
-/// Decodes a parameter vector and its sequence number; `None` when the bytes are not one.
-pub fn decode_parameters(bytes: &[u8]) -> Option<(u64, Vec<ParameterMessage>)> {
-    postcard::from_bytes(bytes).ok()
+/// Decodes one message of the master's broadcast; `None` when the bytes are not one, or carry a
+/// fitness no master sends ([`crate::message::FitnessMessage::check`]).
+pub fn decode_parameters(bytes: &[u8]) -> Option<MasterBroadcast> {
+    let message: MasterBroadcast = postcard::from_bytes(bytes).ok()?;
+    match message.fitness.map(|f| f.check()) {
+        Some(Err(_)) => None,
+        _ => Some(message),
+    }
 }

@@ -144,6 +144,19 @@ impl Robot {
         }
     }
 
+    /// Whether `module` is a limb's first mirrored module (mirrored, with a parent that is
+    /// not): when mirrored limbs share their genes, it keeps a phase of its own.
+    pub fn is_limb_start(&self, module: ModuleIndex) -> bool {
+        let Some(m) = self.modules.get(module) else {
+            return false;
+        };
+        let parent_mirrored = m
+            .parent()
+            .and_then(|p| self.modules.get(p))
+            .is_some_and(|p| p.mirrored);
+        m.mirrored && !parent_mirrored
+    }
+
     /// Index of a module by id.
     pub fn index_of(&self, id: &str) -> Option<ModuleIndex> {
         self.modules.iter().position(|m| m.id == id)

@@ -1,5 +1,5 @@
 //! Which online learner the master runs (`[optimizer] learner`), and the settings of each
-//! (`[optimizer.cmaes]`, `[optimizer.spsa]`); docs/learners.md describes them.
+//! (`[optimizer.cmaes]`, `[optimizer.spsa]`, `[optimizer.distributed]`); docs/learners.md describes them.
 //!
 //! ```toml
 //! [optimizer]
@@ -23,8 +23,8 @@ pub enum LearnerKind {
     Cmaes,
     /// Simultaneous perturbation stochastic approximation.
     Spsa,
-    /// A learner in every module, hearing only the broadcast fitness (not implemented yet: a
-    /// scenario asking for it is refused).
+    /// A learner in every module on its own genes, hearing only the fitness the master
+    /// broadcasts (`module_node::ModuleLearner`).
     Distributed,
 }
 
@@ -126,6 +126,55 @@ impl Default for SpsaSettings {
     }
 }
 
+/// Settings of the distributed learner (`[optimizer.distributed]`): every module's (1+1)
+/// hill climber on its own genes. Its step in evaluation n of an optimisation is
+/// `max(step * decay^n, min_step)` scales (as for CMA-ES: an energy's interval, pi for a phase),
+/// the standard deviation of each gene's Gaussian perturbation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DistributedSettings {
+    /// The first step, in scales, in (0, 1] (default 0.15).
+    #[serde(default = "default_step")]
+    pub step: f64,
+    /// The step's factor per evaluation, in (0, 1] (default 0.995; 1: a constant step).
+    #[serde(default = "default_decay")]
+    pub decay: f64,
+    /// The smallest step, in scales, in (0, step] (default 0.02).
+    #[serde(default = "default_min_step")]
+    pub min_step: f64,
+    /// As [`CmaesSettings::reevaluation`] (default 4).
+    #[serde(default = "default_reevaluation")]
+    pub reevaluation: usize,
+}
+
+impl Default for DistributedSettings {
+    fn default() -> DistributedSettings {
+        DistributedSettings {
+            step: default_step(),
+            decay: default_decay(),
+            min_step: default_min_step(),
+            reevaluation: default_reevaluation(),
+        }
+    }
+}
+
+impl DistributedSettings {
+    /// The step of evaluation `n` of an optimisation, in scales.
+    pub fn step_at(&self, n: u64) -> f64 {
+        let n = i32::try_from(n).unwrap_or(i32::MAX);
+        (self.step * self.decay.powi(n)).max(self.min_step)
+    }
+}
+
+fn default_step() -> f64 {
+    0.15
+}
+fn default_decay() -> f64 {
+    0.995
+}
+fn default_min_step() -> f64 {
+    0.02
+}
 fn default_sigma() -> f64 {
     0.3
 }
@@ -162,6 +211,9 @@ pub struct LearnerSpec {
     /// SPSA's settings (only with `learner = "spsa"`; absent: the defaults).
     #[serde(default)]
     pub spsa: Option<SpsaSettings>,
+    /// The distributed learner's settings (only with `learner = "distributed"`).
+    #[serde(default)]
+    pub distributed: Option<DistributedSettings>,
 }
 
 /// A learner setting out of range: the field (as `optimizer.<field>`) and the problem.
@@ -183,14 +235,6 @@ fn within<T: PartialOrd + std::fmt::Display + Copy>(
 impl LearnerSpec {
     /// Checks the learner and its settings; the error names the field.
     pub fn validate(&self) -> Result<(), LearnerSettingError> {
-        if self.learner == LearnerKind::Distributed {
-            return Err((
-                "optimizer.learner",
-                "'distributed' (a learner in every module) is not implemented yet; use \
-                 'powell', 'cmaes' or 'spsa' (docs/learners.md)"
-                    .into(),
-            ));
-        }
         if self.cmaes.is_some() && self.learner != LearnerKind::Cmaes {
             return Err((
                 "optimizer.cmaes",
@@ -200,6 +244,12 @@ impl LearnerSpec {
         if self.spsa.is_some() && self.learner != LearnerKind::Spsa {
             return Err((
                 "optimizer.spsa",
+                format!("set, but the learner is '{}'", self.learner.name()),
+            ));
+        }
+        if self.distributed.is_some() && self.learner != LearnerKind::Distributed {
+            return Err((
+                "optimizer.distributed",
                 format!("set, but the learner is '{}'", self.learner.name()),
             ));
         }
@@ -235,6 +285,17 @@ impl LearnerSpec {
             fraction("optimizer.spsa.max_step", s.max_step)?;
             k("optimizer.spsa.reevaluation", s.reevaluation)?;
             count("optimizer.spsa.max_iterations", s.max_iterations)?;
+        }
+        if let Some(d) = &self.distributed {
+            fraction("optimizer.distributed.step", d.step)?;
+            fraction("optimizer.distributed.decay", d.decay)?;
+            within(
+                "optimizer.distributed.min_step",
+                d.min_step,
+                d.min_step > 0.0 && d.min_step <= d.step,
+                "(0, step]",
+            )?;
+            k("optimizer.distributed.reevaluation", d.reevaluation)?;
         }
         Ok(())
     }

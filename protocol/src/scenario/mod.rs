@@ -27,7 +27,7 @@ mod world;
 
 pub use error::ScenarioError;
 pub use learner::{
-    CmaesSettings, LearnerKind, LearnerSettingError, LearnerSpec, MAX_REEVALUATION, SpsaSettings,
+    CmaesSettings, DistributedSettings, LearnerKind, LearnerSettingError, LearnerSpec, MAX_REEVALUATION, SpsaSettings,
 };
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
 pub use range::{Range, WorldSectionError};
@@ -148,6 +148,10 @@ pub struct OptimizerSpec {
     /// SPSA's settings (`[optimizer.spsa]`, only with `learner = "spsa"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spsa: Option<SpsaSettings>,
+    /// The distributed learner's settings (`[optimizer.distributed]`, only with
+    /// `learner = "distributed"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distributed: Option<DistributedSettings>,
 }
 
 impl Default for OptimizerSpec {
@@ -160,6 +164,7 @@ impl Default for OptimizerSpec {
             learner: LearnerKind::Powell,
             cmaes: None,
             spsa: None,
+            distributed: None,
         }
     }
 }
@@ -171,6 +176,7 @@ impl OptimizerSpec {
             learner: self.learner,
             cmaes: self.cmaes,
             spsa: self.spsa,
+            distributed: self.distributed,
         }
     }
 }

@@ -273,7 +273,27 @@ fn an_unknown_learner_or_a_learner_setting_out_of_range_is_refused_with_the_fiel
     let base = "robot = \"bot.toml\"\nduration = 10.0\n[optimizer]\n";
     let cases = [
         ("learner = \"annealing\"\n", "learner"),
-        ("learner = \"distributed\"\n", "'optimizer.learner'"),
+        (
+            "learner = \"distributed\"\n[optimizer.distributed]\nstep = 0.0\n",
+            "'optimizer.distributed.step'",
+        ),
+        (
+            "learner = \"distributed\"\n[optimizer.distributed]\nstep = 0.1\nmin_step = 0.2\n",
+            "'optimizer.distributed.min_step'",
+        ),
+        (
+            "learner = \"distributed\"\n[optimizer.distributed]\ndecay = 1.5\n",
+            "'optimizer.distributed.decay'",
+        ),
+        (
+            "learner = \"distributed\"\n[optimizer.distributed]\nreevaluation = 21\n",
+            "'optimizer.distributed.reevaluation'",
+        ),
+        (
+            "learner = \"distributed\"\n[optimizer.distributed]\nstepp = 0.1\n",
+            "stepp",
+        ),
+        ("[optimizer.distributed]\nstep = 0.1\n", "'optimizer.distributed'"),
         (
             "learner = \"cmaes\"\n[optimizer.cmaes]\nsigma = 2.0\n",
             "'optimizer.cmaes.sigma'",
