@@ -17,7 +17,7 @@ use master_node::broadcast::BroadcastReport;
 use master_node::deaths::ScheduledDeaths;
 use master_node::session::{MasterInput, MasterSession};
 use master_node::{EvaluationRecord, Master, MasterLogic, OptimizingMasterError, ParameterChange};
-use module_node::CpgNetwork;
+use module_node::{CpgNetwork, DistributedSetup};
 use physics_server::barrier::BarrierEvent;
 use physics_server::faults::{Detection, FaultEvent};
 use physics_server::telemetry::TelemetryRow;
@@ -49,6 +49,8 @@ pub struct SimConfig {
     pub world_changes: Vec<WorldChange>,
     /// Every module's parent-state policy and clock (default: `hold`, ideal clocks).
     pub timing: FirmwareTiming,
+    /// Every module's own learner (`learner = "distributed"`; default none).
+    pub learners: Option<DistributedSetup>,
 }
 
 /// A robot, its firmware and its world, advancing one tick at a time.
@@ -84,6 +86,7 @@ impl SimConfig {
             faults: scenario.faults.clone(),
             links: scenario.links.clone(),
             timing: scenario.timing(),
+            learners: DistributedSetup::of(scenario),
         }
     }
 }
@@ -105,7 +108,8 @@ impl Simulation {
         core.schedule_world_changes(config.world_changes.clone());
         Ok(Simulation {
             core,
-            cpg: CpgNetwork::with_timing(&robot, config.seed, &config.links, &config.timing),
+            cpg: CpgNetwork::with_timing(&robot, config.seed, &config.links, &config.timing)
+                .with_learners(config.learners),
             master: MasterSession::new(
                 master,
                 &robot,
@@ -294,8 +298,8 @@ impl Simulation {
             self.master_error.get_or_insert(e);
         }
         self.evaluation = out.evaluation;
-        if let Some((seq, vector)) = &out.vector {
-            self.cpg.send_vector(tick, *seq, vector);
+        if let Some(message) = &out.vector {
+            self.cpg.send_vector(tick, message);
         }
         self.core.finish_tick();
         self.core.row()

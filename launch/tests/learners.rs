@@ -89,7 +89,10 @@ fn bad_files_are_refused_with_the_field_named() {
         ("learners = [\"annealing\"]", "annealing"),
         ("learners = [\"powell\", \"powell\"]", "'learners'"),
         ("learners = []", "'learners'"),
-        ("learners = [\"distributed\"]", "'learners'"),
+        (
+            "learners = [\"distributed\"]\n[distributed]\ndecay = 0.0",
+            "'distributed.decay'",
+        ),
         (
             "learners = [\"cmaes\"]\n[cmaes]\nsigma = 5.0",
             "'cmaes.sigma'",

@@ -14,7 +14,7 @@
 //! jitter, both ways, plus 6 ticks when a link reorders. With no loss no vector is ever resent.
 
 use protocol::link::{Endpoint, Fate, Link, LinkPlan};
-use protocol::message::{ParameterMessage, Tick};
+use protocol::message::{FitnessMessage, MasterBroadcast, ParameterMessage, Tick};
 use protocol::run_files::{RecordError, RunFile};
 use protocol::units::TICK;
 use protocol::{ModuleIndex, Robot};
@@ -25,6 +25,8 @@ use std::path::Path;
 #[derive(Debug, Clone)]
 pub struct Broadcast {
     vector: Vec<ParameterMessage>,
+    /// The latest fitness (`learner = "distributed"`), sent with the vector.
+    fitness: Option<FitnessMessage>,
     seq: u64,
     initial: bool,
     last_sent: Tick,
@@ -88,6 +90,7 @@ impl Broadcast {
             .collect();
         Broadcast {
             vector,
+            fitness: None,
             seq: 0,
             initial: true,
             last_sent: 0,
@@ -123,15 +126,17 @@ impl Broadcast {
         &self.vector
     }
 
-    /// Handles tick `tick`: `changes` are the master's new entries, `reported` the sequence
-    /// numbers the modules reported (the tick message's acknowledgements, by module index).
-    /// Returns the vector to send during this tick and its sequence number, if any.
+    /// Handles tick `tick`: `changes` are the master's new entries, `fitness` the fitness to
+    /// broadcast (a new message, as a change is), `reported` the sequence numbers the modules
+    /// reported (the tick message's acknowledgements, by module index). Returns the message to
+    /// send during this tick, if any.
     pub fn on_tick(
         &mut self,
         tick: Tick,
         changes: &[ParameterMessage],
+        fitness: Option<FitnessMessage>,
         reported: &[u64],
-    ) -> Option<(u64, &[ParameterMessage])> {
+    ) -> Option<MasterBroadcast> {
         for (i, &seq) in reported.iter().enumerate().take(self.acked.len()) {
             if seq > self.acked[i]
                 && let Fate::Delivered { delay, .. } = self.up[i].transmit()
@@ -148,16 +153,17 @@ impl Broadcast {
                 true
             }
         });
-        if !changes.is_empty() || std::mem::take(&mut self.initial) {
+        if !changes.is_empty() || fitness.is_some() || std::mem::take(&mut self.initial) {
             for p in changes {
                 if let Some(slot) = self.vector.get_mut(p.module_index()) {
                     *slot = *p;
                 }
             }
+            self.fitness = fitness.or(self.fitness);
             self.seq = tick + 1;
             self.last_sent = tick;
             self.report.vectors += 1;
-            return Some((self.seq, &self.vector));
+            return Some(self.message());
         }
         let overdue = (0..self.acked.len()).any(|i| {
             self.live[i] && self.acked[i] < self.seq && tick - self.last_sent >= self.timeout[i]
@@ -166,9 +172,17 @@ impl Broadcast {
             self.last_sent = tick;
             self.report.resends += 1;
             tracing::debug!(tick, seq = self.seq, "parameter vector resent");
-            return Some((self.seq, &self.vector));
+            return Some(self.message());
         }
         None
+    }
+
+    fn message(&self) -> MasterBroadcast {
+        MasterBroadcast {
+            seq: self.seq,
+            parameters: self.vector.clone(),
+            fitness: self.fitness,
+        }
     }
 
     /// Resends so far.
@@ -208,11 +222,11 @@ mod tests {
         let robot = robot();
         let n = robot.len();
         let mut b = Broadcast::new(&robot, &LinkPlan::plain(1));
-        assert_eq!(b.on_tick(0, &[], &vec![0; n]).map(|(s, _)| s), Some(1));
+        assert_eq!(b.on_tick(0, &[], None, &vec![0; n]).map(|m| m.seq), Some(1));
         assert!(b.on_tick(1, &[], &vec![0; n]).is_none());
         // The modules applied it at tick 1; the master sees that at tick 2.
         for k in 2..100 {
-            assert!(b.on_tick(k, &[], &vec![1; n]).is_none(), "tick {k}");
+            assert!(b.on_tick(k, &[], None, &vec![1; n]).is_none(), "tick {k}");
         }
         assert_eq!(b.resends(), 0);
         assert!(b.report().acknowledged);
@@ -230,10 +244,10 @@ mod tests {
             1,
         );
         let mut b = Broadcast::new(&robot, &plan);
-        b.on_tick(0, &[], &vec![0; n]);
+        b.on_tick(0, &[], None, &vec![0; n]);
         // Timeout 3 + 2 + 2 ticks: resent at 7, 14, 21.
         let resent: Vec<Tick> = (1..22)
-            .filter(|&k| b.on_tick(k, &[], &vec![0; n]).is_some())
+            .filter(|&k| b.on_tick(k, &[], None, &vec![0; n]).is_some())
             .collect();
         assert_eq!(resent, [7, 14, 21]);
         assert_eq!(b.resends(), 3);

@@ -27,7 +27,7 @@ use protocol::bus::{
     TopologyPublisher, encode_parameters, reach_new_subscribers,
 };
 use protocol::fault::FailedSet;
-use protocol::message::{ParameterMessage, Tick};
+use protocol::message::{MasterBroadcast, Tick};
 use protocol::names::{ProcessName, Sender};
 use protocol::rejections;
 use protocol::run_files::RunFile;
@@ -69,10 +69,9 @@ fn publish(
     publisher: &ParameterPublisher,
     run_id: u64,
     tick: Tick,
-    seq: u64,
-    vector: &[ParameterMessage],
+    message: &MasterBroadcast,
 ) -> Result<(), BusError> {
-    let bytes = encode_parameters(seq, vector)?;
+    let bytes = encode_parameters(message)?;
     let mut sample = publisher
         .loan_slice_uninit(bytes.len())
         .map_err(BusError::send("yamor/parameters"))?;
@@ -159,8 +158,9 @@ pub fn run(options: &MasterOptions, stop: &AtomicBool) -> Result<MasterReport, M
         if let Some(record) = &out.evaluation {
             records.evaluated(master.logic(), record)?;
         }
-        if let Some((seq, vector)) = &out.vector {
-            publish(&parameters, run_id, k, *seq, vector)?;
+        if let Some(message) = &out.vector {
+            publish(&parameters, run_id, k, message)?;
+            let seq = message.seq;
             report.vectors += 1;
             tracing::info!(
                 tick = k,

@@ -11,7 +11,8 @@ use crate::optimize::{
     without_modules,
 };
 use protocol::fault::FailedSet;
-use protocol::message::{ParameterMessage, Tick};
+use protocol::message::{FitnessMessage, ParameterMessage, Tick};
+use protocol::scenario::LearnerKind;
 use serde::{Deserialize, Serialize};
 
 /// One fitness evaluation, as the records keep it.
@@ -213,10 +214,32 @@ impl OptimizingMaster {
             running.started = tick;
             running.estimator = FitnessEstimator::new(self.fitness)?;
         }
-        if let Some(candidate) = self.current() {
+        if let Some(candidate) = self.current().filter(|_| self.sets_gaits()) {
             send(&candidate, out);
         }
         Ok(())
+    }
+
+    /// Whether the modules learn themselves (`learner = "distributed"`): the master then sets
+    /// only the start gait and broadcasts every evaluation's fitness instead.
+    pub fn modules_learn(&self) -> bool {
+        self.optimizer.kind() == LearnerKind::Distributed
+    }
+
+    /// Whether the master sends the gaits it evaluates: always, but when the modules learn, only
+    /// the start gait (before the first evaluation has ended).
+    fn sets_gaits(&self) -> bool {
+        !self.modules_learn() || self.records.is_empty()
+    }
+
+    /// What the master broadcasts to the modules' learners after `record` ended (`None` unless
+    /// the modules learn).
+    pub fn fitness_message(&self, record: &EvaluationRecord) -> Option<FitnessMessage> {
+        self.modules_learn().then(|| FitnessMessage {
+            evaluation: record.index as u64,
+            segment: self.segment_start as u64,
+            fitness: record.fitness,
+        })
     }
 
     /// Whether Powell's method has stopped (the best gait is then running).
@@ -310,7 +333,9 @@ impl OptimizingMaster {
     ) -> Result<(), OptimizingMasterError> {
         match self.optimizer.next() {
             OnlineAsk::Evaluate(candidate) => {
-                send(&candidate, out);
+                if self.sets_gaits() {
+                    send(&candidate, out);
+                }
                 self.running = Some(Running {
                     candidate,
                     started: tick,

@@ -12,7 +12,7 @@ use crate::topology::FailureWatch;
 use protocol::Robot;
 use protocol::fault::FailedSet;
 use protocol::link::LinkPlan;
-use protocol::message::{ParameterMessage, Tick};
+use protocol::message::{MasterBroadcast, ParameterMessage, Tick};
 
 /// What a tick asks of the master.
 #[derive(Debug, Clone, Copy)]
@@ -37,8 +37,9 @@ pub struct MasterOutput {
     pub topology: Option<FailedSet>,
     /// The fitness evaluation that ended at this tick.
     pub evaluation: Option<EvaluationRecord>,
-    /// The vector to send, with its sequence number (new, or a resend).
-    pub vector: Option<(u64, Vec<ParameterMessage>)>,
+    /// The message to send: the vector with its sequence number (new, or a resend), and the
+    /// latest fitness when the modules learn.
+    pub vector: Option<MasterBroadcast>,
     /// The master failed in this tick: it sends nothing more.
     pub error: Option<OptimizingMasterError>,
 }
@@ -139,9 +140,12 @@ impl MasterSession {
                 return out;
             }
         }
-        if let Some((seq, vector)) = self.broadcast.on_tick(tick, &self.sent, acks) {
-            out.vector = Some((seq, vector.to_vec()));
-        }
+        let fitness = out
+            .evaluation
+            .as_ref()
+            .zip(self.logic.optimizer())
+            .and_then(|(record, m)| m.fitness_message(record));
+        out.vector = self.broadcast.on_tick(tick, &self.sent, fitness, acks);
         out
     }
 

@@ -59,6 +59,7 @@ fn spec(learner: LearnerKind) -> LearnerSpec {
             max_iterations: 150,
             ..SpsaSettings::default()
         }),
+        distributed: None,
     }
 }
 

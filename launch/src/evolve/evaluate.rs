@@ -31,6 +31,7 @@ pub fn forward_speed(robot: Robot, time: f64, seed: u64, world: &WorldConfig) ->
         links: protocol::link::LinkPlan::plain(seed),
         world_changes: Vec::new(),
         timing: Default::default(),
+        learners: None,
     };
     let Ok(mut sim) = Simulation::new(robot, &config) else {
         return PENALTY;

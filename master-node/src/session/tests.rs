@@ -61,7 +61,7 @@ fn the_vector_goes_out_at_the_start_and_with_each_change_and_a_dead_module_is_no
     let mut master = scripted(&robot, vec![change], Vec::new());
     let mut acks = vec![0; robot.len()];
     let first = master.on_tick(input(0, FailedSet::NONE, &acks));
-    let (seq, _) = first.vector.expect("the vector at start");
+    let seq = first.vector.expect("the vector at start").seq;
     // Everyone acknowledges but module 2, which is failed: no resend waits for it.
     acks.iter_mut().for_each(|a| *a = seq);
     acks[2] = 0;
@@ -75,7 +75,7 @@ fn the_vector_goes_out_at_the_start_and_with_each_change_and_a_dead_module_is_no
         );
     }
     let out = master.on_tick(input(3, failed, &acks));
-    let (_, vector) = out.vector.expect("the change at its tick");
+    let vector = out.vector.expect("the change at its tick").parameters;
     assert_eq!(vector[1], message);
     assert_eq!(master.sent(), &[message]);
 }

@@ -4,7 +4,7 @@
 //! seeds = 10                           # runs per robot, learner and row: seeds 1..=seeds
 //! minutes = 60.0                       # simulated minutes per run at most (every learner's budget)
 //! rows = ["random", "evolved", "failure"]   # Table II's rows to run
-//! learners = ["powell", "cmaes", "spsa"]    # the learners compared (Powell first: the reference)
+//! learners = ["powell", "cmaes", "spsa", "distributed"]   # compared (Powell first: the reference)
 //! fail_at = 4.0                        # the failure row: the robot's `fail` module dies then, s
 //! policy = "hold"                      # its servo holds the joint, or "limp"
 //! executor = "local"                   # or "slurm" (docs/cluster.md)
@@ -16,6 +16,8 @@
 //! population = 8
 //! [spsa]                               # optional: SPSA's settings ([optimizer.spsa])
 //! gain = 2.0
+//! [distributed]                        # optional: the modules' learners' ([optimizer.distributed])
+//! step = 0.15
 //! ```
 
 use super::LearnersError;
@@ -23,7 +25,9 @@ use crate::executor::{ExecutorKind, SlurmOptions};
 use crate::experiment::table2::{Row, Table2, Table2File};
 use protocol::Robot;
 use protocol::fault::DeadServo;
-use protocol::scenario::{CmaesSettings, LearnerKind, LearnerSpec, SpsaSettings};
+use protocol::scenario::{
+    CmaesSettings, DistributedSettings, LearnerKind, LearnerSpec, SpsaSettings,
+};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -70,6 +74,9 @@ pub struct LearnersFile {
     /// SPSA's settings (absent: the defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spsa: Option<SpsaSettings>,
+    /// The distributed learner's settings (absent: the defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distributed: Option<DistributedSettings>,
     /// Where the runs are executed (`--executor` overrides it); not part of the comparison.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub executor: Option<ExecutorKind>,
@@ -182,6 +189,9 @@ impl Learners {
                         .flatten(),
                     spsa: (learner == LearnerKind::Spsa)
                         .then_some(file.spsa)
+                        .flatten(),
+                    distributed: (learner == LearnerKind::Distributed)
+                        .then_some(file.distributed)
                         .flatten(),
                 };
                 learner_spec

@@ -280,6 +280,7 @@ impl Table2 {
             learner: self.file.learner.unwrap_or_default().learner,
             cmaes: self.file.learner.and_then(|l| l.cmaes),
             spsa: self.file.learner.and_then(|l| l.spsa),
+            distributed: self.file.learner.and_then(|l| l.distributed),
         });
         if row == Row::Failure {
             file.faults = Some(FaultsSpec {

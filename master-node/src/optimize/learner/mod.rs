@@ -1,5 +1,5 @@
 //! The online learners behind one interface (docs/learners.md): Powell's method (the paper's, the
-//! default), CMA-ES and SPSA.
+//! default), CMA-ES, SPSA, and the master's side of the distributed learner.
 //!
 //! A [`Learner`] is an ask/tell state machine over the optimiser's vector that maximises a speed:
 //! it asks a point ([`Learner::ask`]), is told the speed measured there ([`Learner::tell`]), and
@@ -12,11 +12,13 @@
 
 pub mod cmaes;
 pub mod coordinates;
+pub mod distributed;
 pub mod incumbent;
 pub mod spsa;
 
 pub use cmaes::Cmaes;
 pub use coordinates::Coordinates;
+pub use distributed::Distributed;
 pub use incumbent::Incumbent;
 pub use spsa::Spsa;
 
@@ -132,6 +134,8 @@ pub enum AnyLearner {
     Cmaes(Cmaes),
     /// SPSA.
     Spsa(Spsa),
+    /// The distributed learner's records (the learning happens in the modules).
+    Distributed(Distributed),
 }
 
 impl AnyLearner {
@@ -140,6 +144,7 @@ impl AnyLearner {
             AnyLearner::Powell(l) => l,
             AnyLearner::Cmaes(l) => l,
             AnyLearner::Spsa(l) => l,
+            AnyLearner::Distributed(l) => l,
         }
     }
 
@@ -148,6 +153,7 @@ impl AnyLearner {
             AnyLearner::Powell(l) => l,
             AnyLearner::Cmaes(l) => l,
             AnyLearner::Spsa(l) => l,
+            AnyLearner::Distributed(l) => l,
         }
     }
 }
@@ -214,7 +220,10 @@ impl OnlineLearner {
                 &spec.spsa.unwrap_or_default(),
                 seed,
             )),
-            LearnerKind::Distributed => return Err(LearnerError::Unsupported("distributed")),
+            LearnerKind::Distributed => AnyLearner::Distributed(Distributed::new(
+                start,
+                spec.distributed.unwrap_or_default().reevaluation,
+            )),
         };
         Ok(OnlineLearner {
             space,
