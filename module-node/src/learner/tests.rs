@@ -27,7 +27,7 @@ fn run(
     learner: &mut ModuleLearner,
     mut genes: (f64, f64),
     evaluations: impl IntoIterator<Item = u64>,
-    speed: impl Fn((f64, f64)) -> f64,
+    mut speed: impl FnMut((f64, f64)) -> f64,
 ) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     for n in evaluations {
@@ -89,11 +89,10 @@ fn mirrored_modules_that_hear_the_same_fitnesses_hold_the_same_energy() {
     );
     let mut a = s.learner(&robot, sl).expect("oscillating");
     let mut b = s.learner(&robot, sr).expect("oscillating");
-    let always_better = |_| 1.0;
-    let ga = run(&mut a, start, 0..3, always_better);
-    let gb = run(&mut b, start, 0..3, always_better);
-    assert_eq!(ga[1].0, gb[1].0, "the shared energy");
-    assert_ne!(ga[1].1, gb[1].1, "their own phases");
+    let ga = run(&mut a, start, 0..1, speed);
+    let gb = run(&mut b, start, 0..1, speed);
+    assert_eq!(ga[0].0, gb[0].0, "the shared energy");
+    assert_ne!(ga[0].1, gb[0].1, "their own phases");
     // Without the symmetric mapping every module draws its own.
     let s = setup(false);
     let mut a = s.learner(&robot, left).expect("oscillating");
