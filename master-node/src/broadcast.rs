@@ -223,7 +223,7 @@ mod tests {
         let n = robot.len();
         let mut b = Broadcast::new(&robot, &LinkPlan::plain(1));
         assert_eq!(b.on_tick(0, &[], None, &vec![0; n]).map(|m| m.seq), Some(1));
-        assert!(b.on_tick(1, &[], &vec![0; n]).is_none());
+        assert!(b.on_tick(1, &[], None, &vec![0; n]).is_none());
         // The modules applied it at tick 1; the master sees that at tick 2.
         for k in 2..100 {
             assert!(b.on_tick(k, &[], None, &vec![1; n]).is_none(), "tick {k}");

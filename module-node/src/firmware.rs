@@ -201,7 +201,19 @@ impl Firmware {
             self.oscillator.map_or(self.config.energy, |o| o.energy),
             self.coupling.phase,
         );
-        if let Some(genes) = self.learner.as_mut().and_then(|l| l.hear(f, running)) {
+        let Some(learner) = self.learner.as_mut() else {
+            return;
+        };
+        let skipped = learner.skipped();
+        if let Some(genes) = learner.hear(f, running) {
+            if learner.skipped() > skipped {
+                tracing::info!(
+                    module = self.config.index,
+                    evaluation = f.evaluation,
+                    missed = learner.skipped() - skipped,
+                    "missed a fitness: the learner skips its update"
+                );
+            }
             self.set_genes(genes);
             self.learner_changed = true;
         }

@@ -256,6 +256,18 @@ fn in_process_and_multi_process_spsa_and_cma_es_make_the_same_evaluations() {
     same_evaluations_in_process_and_as_processes("learner = \"cmaes\"\n");
 }
 
+#[test]
+fn in_process_and_multi_process_distributed_learning_make_the_same_evaluations_over_lossy_links_too()
+{
+    same_evaluations_in_process_and_as_processes("learner = \"distributed\"\n");
+    // The fitness broadcast goes through the master's links: lost, delayed and resent, the same
+    // way in both runners.
+    same_evaluations_in_process_and_as_processes(
+        "learner = \"distributed\"\n[link]\nlatency = 30.0\njitter = 10.0\nloss = 0.3\n\
+         burst = { p = 0.02, r = 0.25 }\n",
+    );
+}
+
 /// `yamor optimize` and `yamor run` of a scenario whose `[optimizer]` ends with `learner` write
 /// the same evaluations, telemetry, poses and summary.
 fn same_evaluations_in_process_and_as_processes(learner: &str) {

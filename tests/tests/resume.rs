@@ -98,3 +98,51 @@ fn killed_master_resumes(learner: &str) {
     assert!(leftovers(&run_domain(&many)).is_empty());
     assert!(read(&many, "optimization.toml").contains("fitness_evaluations"));
 }
+
+#[test]
+fn a_module_killed_and_restarted_by_the_fault_model_resumes_its_own_learner_from_its_checkpoint() {
+    let mut sandbox = Sandbox::new();
+    // The forearm dies at 20 s and a new process of it starts at 25 s; every module learns.
+    let scenario = sandbox.scenario(
+        "module-resume",
+        "eleven",
+        "duration = 60.0\nseed = 3\n[optimizer]\nstart = \"random\"\nlearner = \"distributed\"\n\
+         [faults]\n[[faults.kill]]\ntime = 20.0\nmodule = \"forearm\"\nrestart = 25.0\n",
+    );
+    let s = scenario.to_str().expect("utf-8");
+    let (one, many) = (sandbox.path("optimize"), sandbox.path("run"));
+    let a = sandbox.yamor(
+        &["optimize", s, "--out", one.to_str().expect("utf-8")],
+        LONG,
+    );
+    assert!(a.status.success(), "{}", text(&a));
+    let b = sandbox.yamor(&["run", s, "--out", many.to_str().expect("utf-8")], LONG);
+    assert!(b.status.success(), "{}", text(&b));
+    let forearm = protocol::scenario::Scenario::load(&scenario)
+        .expect("the scenario loads")
+        .robot
+        .index_of("forearm")
+        .expect("eleven has a forearm");
+    let log = read(&many, &format!("logs/module-{forearm}.log"));
+    assert!(log.contains("restarted: joining the run"), "{log}");
+    // The restarted process resumed the learner the killed one saved: it was told every
+    // fitness of the run, those before its death included (a learner started afresh would
+    // hold only those since its restart). On ideal links every module hears every fitness,
+    // and none ended while it was dead (the master drops an evaluation the failure spoils).
+    let evaluations = rows(&many);
+    let ended = |row: &String| field(row, 2).parse::<f64>().expect("ended_s");
+    let before = evaluations.iter().filter(|r| ended(r) < 20.0).count();
+    assert!(before >= 2, "{evaluations:?}");
+    assert!(evaluations.iter().all(|r| !(20.0..25.0).contains(&ended(r))));
+    let learner = module_node::checkpoint::load(&many, forearm)
+        .expect("the checkpoint loads")
+        .expect("the forearm saved its learner");
+    assert_eq!(learner.told(), evaluations.len() as u64, "{evaluations:?}");
+    assert_eq!(learner.skipped(), 0);
+    // And the restarted module did what the in-process runner's did, bit for bit.
+    assert_eq!(read(&many, "evaluations.csv"), read(&one, "evaluations.csv"));
+    assert!(
+        read(&many, "telemetry.csv") == read(&one, "telemetry.csv"),
+        "the runs differ"
+    );
+}

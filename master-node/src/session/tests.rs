@@ -107,3 +107,48 @@ fn a_scheduled_death_happens_at_its_tick_once_and_never_at_a_masters_first_tick(
     assert!(next.on_tick(input(10, FailedSet::NONE, &acks)).dies);
     assert_eq!(next.deaths().done(), 2);
 }
+
+#[test]
+fn when_the_modules_learn_the_master_sets_the_start_gait_only_and_broadcasts_every_fitness() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let text = "robot = \"robots/snake.toml\"\nduration = 60.0\nseed = 3\n\
+                [optimizer]\nlearner = \"distributed\"\n";
+    let scenario = protocol::scenario::Scenario::from_toml(text, &repo.join("s.toml"))
+        .expect("scenario");
+    let robot = scenario.robot.clone();
+    let logic = crate::setup::optimizing_master(&scenario).expect("optimising master");
+    let links = LinkPlan::plain(1);
+    let mut master =
+        MasterSession::new(logic, &robot, &links, false, vec![], ScheduledDeaths::default());
+    let acks = vec![0; robot.len()];
+    let mut fitnesses = Vec::new();
+    let mut last_seq = 0;
+    for k in 0..3000 {
+        // The root walks at 2 cm/s.
+        let root = [0.02 * k as f64 * protocol::units::TICK, 0.0];
+        let out = master.on_tick(MasterInput {
+            root,
+            ..input(k, FailedSet::NONE, &acks)
+        });
+        if k == 0 {
+            assert_eq!(master.sent().len(), robot.len(), "the start gait");
+        } else {
+            assert!(master.sent().is_empty(), "tick {k}: the modules set their genes");
+        }
+        let message = out.vector.filter(|m| m.seq > last_seq);
+        if let Some(record) = &out.evaluation {
+            let message = message.as_ref().expect("a new message with the fitness");
+            let f = message.fitness.expect("the fitness");
+            assert_eq!((f.evaluation, f.segment), (record.index as u64, 0));
+            assert_eq!(f.fitness, record.fitness);
+            fitnesses.push(f.fitness);
+        }
+        if let Some(m) = message {
+            last_seq = m.seq;
+        }
+    }
+    assert!(fitnesses.len() >= 3, "{fitnesses:?}");
+    for f in &fitnesses {
+        assert!((f - 0.02).abs() < 1e-6, "the root's speed: {fitnesses:?}");
+    }
+}

@@ -87,3 +87,38 @@ fn a_message_sent_at_or_after_the_start_waits_for_the_start_and_is_no_history() 
         "the early state reaches the inbox as if heard on time"
     );
 }
+
+#[test]
+fn a_restarted_process_resumes_its_learner_and_runs_the_genes_it_had_set() {
+    let s = scenario(
+        "[optimizer]\nlearner = \"distributed\"\n\
+         [[faults.kill]]\ntime = 0.05\nmodule = \"s2\"\nrestart = 0.08\n",
+    );
+    let me = s.robot.index_of("s2").expect("s2");
+    let setup = crate::DistributedSetup::of(&s).expect("the modules learn");
+    let mut saved = setup.learner(&s.robot, me).expect("s2 oscillates");
+    let fitness = protocol::message::FitnessMessage {
+        evaluation: 0,
+        segment: 0,
+        fitness: 0.01,
+    };
+    let genes = saved.hear(fitness, (0.3, 1.0)).expect("a candidate");
+    // A first process ignores a checkpoint (there is none to resume at tick 0).
+    let mut first = ModuleSession::new(&s, me).expect("module");
+    first.resume_learner(saved.clone());
+    first.begin(0);
+    first.step(0);
+    assert_ne!(first.firmware().learner(), Some(&saved));
+    // A process replacing the dead one resumes it at its start.
+    let mut session = ModuleSession::new(&s, me).expect("module");
+    session.resume_learner(saved.clone());
+    for k in 6..=8 {
+        session.begin(k);
+        session.step(k);
+    }
+    let fw = session.firmware();
+    assert_eq!(fw.learner(), Some(&saved));
+    assert_eq!(fw.oscillator().map(|o| o.energy), Some(genes.0));
+    assert_eq!(fw.coupling().phase, genes.1);
+    assert!(session.learner_to_save().is_none(), "nothing new to save");
+}
