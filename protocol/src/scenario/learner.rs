@@ -133,7 +133,7 @@ impl Default for SpsaSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DistributedSettings {
-    /// The first step, in scales, in (0, 1] (default 0.15).
+    /// The first step, in scales, in (0, 1] (default 0.1).
     #[serde(default = "default_step")]
     pub step: f64,
     /// The step's factor per evaluation, in (0, 1] (default 0.995; 1: a constant step).
@@ -167,7 +167,7 @@ impl DistributedSettings {
 }
 
 fn default_step() -> f64 {
-    0.15
+    0.1
 }
 fn default_decay() -> f64 {
     0.995

@@ -17,7 +17,7 @@
 //! [spsa]                               # optional: SPSA's settings ([optimizer.spsa])
 //! gain = 2.0
 //! [distributed]                        # optional: the modules' learners' ([optimizer.distributed])
-//! step = 0.15
+//! step = 0.1
 //! ```
 
 use super::LearnersError;
