@@ -47,14 +47,14 @@ fn run(
 }
 
 #[test]
-fn the_repository_file_is_the_full_design_of_three_learners_on_two_robots() {
+fn the_repository_file_is_the_full_design_of_four_learners_on_two_robots() {
     let learners = Learners::load(&repo().join("experiments/learners.toml")).expect("valid");
     let f = &learners.file;
     assert_eq!((f.seeds, f.minutes), (10, 60.0));
     assert_eq!(f.rows, Row::ALL.to_vec());
     assert_eq!(
         f.learners,
-        vec![LearnerKind::Powell, LearnerKind::Cmaes, LearnerKind::Spsa]
+        LearnerKind::ALL.to_vec()
     );
     let names: Vec<&str> = learners.cells.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
@@ -63,9 +63,11 @@ fn the_repository_file_is_the_full_design_of_three_learners_on_two_robots() {
             "eleven-powell",
             "eleven-cmaes",
             "eleven-spsa",
+            "eleven-distributed",
             "evolved-11-powell",
             "evolved-11-cmaes",
-            "evolved-11-spsa"
+            "evolved-11-spsa",
+            "evolved-11-distributed"
         ]
     );
     // Every cell's runs are Table II's with the cell's learner and the same budget.
