@@ -52,10 +52,7 @@ fn the_repository_file_is_the_full_design_of_four_learners_on_two_robots() {
     let f = &learners.file;
     assert_eq!((f.seeds, f.minutes), (10, 60.0));
     assert_eq!(f.rows, Row::ALL.to_vec());
-    assert_eq!(
-        f.learners,
-        LearnerKind::ALL.to_vec()
-    );
+    assert_eq!(f.learners, LearnerKind::ALL.to_vec());
     let names: Vec<&str> = learners.cells.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
         names,

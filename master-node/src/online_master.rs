@@ -235,7 +235,7 @@ impl OptimizingMaster {
     /// What the master broadcasts to the modules' learners after `record` ended (`None` unless
     /// the modules learn).
     pub fn fitness_message(&self, record: &EvaluationRecord) -> Option<FitnessMessage> {
-        self.modules_learn().then(|| FitnessMessage {
+        self.modules_learn().then_some(FitnessMessage {
             evaluation: record.index as u64,
             segment: self.segment_start as u64,
             fitness: record.fitness,

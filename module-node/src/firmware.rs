@@ -9,9 +9,7 @@ use crate::parent::ParentView;
 use protocol::clock::{FirmwareTiming, ModuleClock, ParentState};
 use protocol::fault::{self, FailedSet};
 use protocol::geometry::HINGE_LIMIT;
-use protocol::message::{
-    FitnessMessage, ParameterMessage, SetpointMessage, StateMessage, Tick,
-};
+use protocol::message::{FitnessMessage, ParameterMessage, SetpointMessage, StateMessage, Tick};
 use protocol::units::{EnergyOutOfRange, TAU, check_energy};
 use protocol::{ModuleIndex, Robot, Role};
 use std::sync::Arc;
@@ -310,7 +308,10 @@ impl Firmware {
                     }
                 }
                 Inbound::Parameters(_)
-                    if self.learner.as_ref().is_some_and(|l| l.in_force().is_some()) => {}
+                    if self
+                        .learner
+                        .as_ref()
+                        .is_some_and(|l| l.in_force().is_some()) => {}
                 Inbound::Parameters(p) => {
                     if self.apply_parameters(p).is_err() {
                         self.rejected += 1;

@@ -273,8 +273,9 @@ impl ModuleLearner {
         let sigma = self.settings.step_at(round);
         let (e, phi) = self.incumbent;
         let draw = |owner, kind| gaussian(self.seed, owner, kind, self.expecting);
-        let energy = (e + sigma * (MAX_ENERGY - MIN_ENERGY) * draw(self.energy_owner, Kind::Energy))
-            .clamp(MIN_ENERGY, MAX_ENERGY);
+        let energy =
+            (e + sigma * (MAX_ENERGY - MIN_ENERGY) * draw(self.energy_owner, Kind::Energy))
+                .clamp(MIN_ENERGY, MAX_ENERGY);
         let phase = match self.phase_owner {
             Some(owner) => (phi + sigma * PI * draw(owner, Kind::Phase)).rem_euclid(TAU),
             None => phi,

@@ -258,7 +258,7 @@ fn in_process_and_multi_process_spsa_and_cma_es_make_the_same_evaluations() {
 
 #[test]
 fn in_process_and_multi_process_distributed_learning_make_the_same_evaluations_over_lossy_links_too()
-{
+ {
     same_evaluations_in_process_and_as_processes("learner = \"distributed\"\n");
     // The fitness broadcast goes through the master's links: lost, delayed and resent, the same
     // way in both runners.

@@ -133,14 +133,21 @@ fn a_module_killed_and_restarted_by_the_fault_model_resumes_its_own_learner_from
     let ended = |row: &String| field(row, 2).parse::<f64>().expect("ended_s");
     let before = evaluations.iter().filter(|r| ended(r) < 20.0).count();
     assert!(before >= 2, "{evaluations:?}");
-    assert!(evaluations.iter().all(|r| !(20.0..25.0).contains(&ended(r))));
+    assert!(
+        evaluations
+            .iter()
+            .all(|r| !(20.0..25.0).contains(&ended(r)))
+    );
     let learner = module_node::checkpoint::load(&many, forearm)
         .expect("the checkpoint loads")
         .expect("the forearm saved its learner");
     assert_eq!(learner.told(), evaluations.len() as u64, "{evaluations:?}");
     assert_eq!(learner.skipped(), 0);
     // And the restarted module did what the in-process runner's did, bit for bit.
-    assert_eq!(read(&many, "evaluations.csv"), read(&one, "evaluations.csv"));
+    assert_eq!(
+        read(&many, "evaluations.csv"),
+        read(&one, "evaluations.csv")
+    );
     assert!(
         read(&many, "telemetry.csv") == read(&one, "telemetry.csv"),
         "the runs differ"

@@ -113,13 +113,19 @@ fn when_the_modules_learn_the_master_sets_the_start_gait_only_and_broadcasts_eve
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let text = "robot = \"robots/snake.toml\"\nduration = 60.0\nseed = 3\n\
                 [optimizer]\nlearner = \"distributed\"\n";
-    let scenario = protocol::scenario::Scenario::from_toml(text, &repo.join("s.toml"))
-        .expect("scenario");
+    let scenario =
+        protocol::scenario::Scenario::from_toml(text, &repo.join("s.toml")).expect("scenario");
     let robot = scenario.robot.clone();
     let logic = crate::setup::optimizing_master(&scenario).expect("optimising master");
     let links = LinkPlan::plain(1);
-    let mut master =
-        MasterSession::new(logic, &robot, &links, false, vec![], ScheduledDeaths::default());
+    let mut master = MasterSession::new(
+        logic,
+        &robot,
+        &links,
+        false,
+        vec![],
+        ScheduledDeaths::default(),
+    );
     let acks = vec![0; robot.len()];
     let mut fitnesses = Vec::new();
     let mut last_seq = 0;
@@ -133,7 +139,10 @@ fn when_the_modules_learn_the_master_sets_the_start_gait_only_and_broadcasts_eve
         if k == 0 {
             assert_eq!(master.sent().len(), robot.len(), "the start gait");
         } else {
-            assert!(master.sent().is_empty(), "tick {k}: the modules set their genes");
+            assert!(
+                master.sent().is_empty(),
+                "tick {k}: the modules set their genes"
+            );
         }
         let message = out.vector.filter(|m| m.seq > last_seq);
         if let Some(record) = &out.evaluation {

@@ -97,7 +97,10 @@ fn mirrored_modules_that_hear_the_same_fitnesses_hold_the_same_energy() {
     let s = setup(false);
     let mut a = s.learner(&robot, left).expect("oscillating");
     let mut b = s.learner(&robot, right).expect("oscillating");
-    assert_ne!(run(&mut a, start, 0..3, speed), run(&mut b, start, 0..3, speed));
+    assert_ne!(
+        run(&mut a, start, 0..3, speed),
+        run(&mut b, start, 0..3, speed)
+    );
 }
 
 #[test]
@@ -134,7 +137,10 @@ fn a_module_that_misses_a_fitness_skips_its_update_and_measures_its_incumbent_ag
     assert_eq!(l.told(), 1);
     // The fitness of evaluation 1 (the candidate's) is lost; that of 2 arrives.
     let next = l.hear(fitness(2, 0.09), candidate).expect("the incumbent");
-    assert_eq!(next, start, "back to the incumbent, not judged on a fitness it cannot place");
+    assert_eq!(
+        next, start,
+        "back to the incumbent, not judged on a fitness it cannot place"
+    );
     assert_eq!((l.told(), l.skipped()), (1, 1));
     assert_eq!(l.incumbent().1, Some(0.05), "nothing was told");
     assert_eq!(l.expecting(), 3);

@@ -27,7 +27,8 @@ mod world;
 
 pub use error::ScenarioError;
 pub use learner::{
-    CmaesSettings, DistributedSettings, LearnerKind, LearnerSettingError, LearnerSpec, MAX_REEVALUATION, SpsaSettings,
+    CmaesSettings, DistributedSettings, LearnerKind, LearnerSettingError, LearnerSpec,
+    MAX_REEVALUATION, SpsaSettings,
 };
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
 pub use range::{Range, WorldSectionError};

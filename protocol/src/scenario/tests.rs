@@ -293,7 +293,10 @@ fn an_unknown_learner_or_a_learner_setting_out_of_range_is_refused_with_the_fiel
             "learner = \"distributed\"\n[optimizer.distributed]\nstepp = 0.1\n",
             "stepp",
         ),
-        ("[optimizer.distributed]\nstep = 0.1\n", "'optimizer.distributed'"),
+        (
+            "[optimizer.distributed]\nstep = 0.1\n",
+            "'optimizer.distributed'",
+        ),
         (
             "learner = \"cmaes\"\n[optimizer.cmaes]\nsigma = 2.0\n",
             "'optimizer.cmaes.sigma'",
