@@ -108,6 +108,22 @@ impl Sandbox {
         self.wait(child, timeout)
     }
 
+    /// Runs `scenario` with `yamor optimize` (in one process) into `optimize/` and with `yamor
+    /// run` (as processes) into `run/`, each at most `timeout`, and asserts both succeeded.
+    /// Returns the two run directories.
+    pub fn optimize_and_run(&mut self, scenario: &Path, timeout: Duration) -> (PathBuf, PathBuf) {
+        let s = scenario.to_str().expect("utf-8");
+        let (one, many) = (self.path("optimize"), self.path("run"));
+        for (command, dir) in [("optimize", &one), ("run", &many)] {
+            let out = self.yamor(
+                &[command, s, "--out", dir.to_str().expect("utf-8")],
+                timeout,
+            );
+            assert!(out.status.success(), "yamor {command}: {}", text(&out));
+        }
+        (one, many)
+    }
+
     /// Runs `yamor ARGS` as a user would, with its default log filter (no `YAMOR_LOG`), stdout
     /// and stderr piped (not a terminal), to its end, at most `timeout`.
     pub fn yamor_as_user(&mut self, args: &[&str], timeout: Duration) -> Output {

@@ -277,15 +277,7 @@ fn same_evaluations_in_process_and_as_processes(learner: &str) {
         "snake",
         &format!("duration = 40.0\nseed = 2\n[optimizer]\nstart = \"random\"\n{learner}"),
     );
-    let s = scenario.to_str().expect("utf-8");
-    let (one, many) = (sandbox.path("optimize"), sandbox.path("run"));
-    let a = sandbox.yamor(
-        &["optimize", s, "--out", one.to_str().expect("utf-8")],
-        LONG,
-    );
-    assert!(a.status.success(), "{}", text(&a));
-    let b = sandbox.yamor(&["run", s, "--out", many.to_str().expect("utf-8")], LONG);
-    assert!(b.status.success(), "{}", text(&b));
+    let (one, many) = sandbox.optimize_and_run(&scenario, LONG);
     let read = |dir: &std::path::Path, name: &str| {
         std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
     };

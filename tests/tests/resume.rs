@@ -109,15 +109,7 @@ fn a_module_killed_and_restarted_by_the_fault_model_resumes_its_own_learner_from
         "duration = 60.0\nseed = 3\n[optimizer]\nstart = \"random\"\nlearner = \"distributed\"\n\
          [faults]\n[[faults.kill]]\ntime = 20.0\nmodule = \"forearm\"\nrestart = 25.0\n",
     );
-    let s = scenario.to_str().expect("utf-8");
-    let (one, many) = (sandbox.path("optimize"), sandbox.path("run"));
-    let a = sandbox.yamor(
-        &["optimize", s, "--out", one.to_str().expect("utf-8")],
-        LONG,
-    );
-    assert!(a.status.success(), "{}", text(&a));
-    let b = sandbox.yamor(&["run", s, "--out", many.to_str().expect("utf-8")], LONG);
-    assert!(b.status.success(), "{}", text(&b));
+    let (one, many) = sandbox.optimize_and_run(&scenario, LONG);
     let forearm = protocol::scenario::Scenario::load(&scenario)
         .expect("the scenario loads")
         .robot
