@@ -164,9 +164,6 @@ pub enum LearnerError {
     /// The space or the start gait does not fit.
     #[error(transparent)]
     Start(#[from] OnlinePowellError),
-    /// The learner is not one this master can run.
-    #[error("the learner '{0}' is not implemented in the master (docs/learners.md)")]
-    Unsupported(&'static str),
 }
 
 impl From<ToVectorError> for LearnerError {
