@@ -21,6 +21,7 @@ mod participant;
 mod payload;
 mod ringer;
 mod services;
+mod slice;
 
 pub use bell::{Bell, BellError, BellName};
 pub use domain::{BusDomain, SHM_DIR};
@@ -30,6 +31,7 @@ pub use payload::{
     TickMessage, TopologyMessage,
 };
 pub use ringer::{Ringer, RingerError};
+pub use slice::{ask_short_slice, ask_short_slice_or_log};
 pub use services::{
     AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError, ListedNode,
     NodeLiveness, ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber,

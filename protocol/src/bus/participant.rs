@@ -35,8 +35,6 @@ pub struct Participant {
     notifier: AnswerNotifier,
     started: bool,
     last_tick_at: Instant,
-    /// Wall-clock time between the last two ticks handed out.
-    gap: Duration,
     silence: Duration,
     rejected: u64,
     /// This process's id, the incarnation every answer carries (read once: getpid is a system
@@ -45,16 +43,6 @@ pub struct Participant {
 }
 
 const IDLE: SetpointMessage = SetpointMessage::IDLE;
-
-/// How long the master looks for its next tick before it sleeps on the pose bell: about one
-/// physics step, while the modules run their early tick beside it. Waking it from sleep costs
-/// the server more (on a virtual machine, tens of microseconds per tick) than the look costs a
-/// processor that would be idle.
-const MASTER_SPIN: Duration = Duration::from_micros(1000);
-
-/// The master looks before it sleeps only while ticks come this close together (lockstep; in
-/// real time they are 10 ms apart).
-const SPIN_WHEN_TICKS_WITHIN: Duration = Duration::from_millis(3);
 
 impl Participant {
     /// Joins the barrier as `sender` of run `run_id`; gives up after `silence` without a tick.
@@ -80,7 +68,6 @@ impl Participant {
             notifier,
             started: false,
             last_tick_at: Instant::now(),
-            gap: Duration::MAX,
             silence,
             rejected: 0,
             incarnation: u64::from(std::process::id()),
@@ -119,9 +106,7 @@ impl Participant {
             match newest {
                 Some((tick, flag)) => {
                     self.started = true;
-                    let now = Instant::now();
-                    self.gap = now.saturating_duration_since(self.last_tick_at);
-                    self.last_tick_at = now;
+                    self.last_tick_at = Instant::now();
                     if flag == TickFlag::Stop {
                         return Ok(None);
                     }
@@ -133,19 +118,10 @@ impl Participant {
                 }
                 None => {}
             }
+            // Asleep until the ring (the master too: looking for its tick before sleeping cost
+            // a processor more than the wake-up it saved, docs/architecture.md "One tick").
             let wait = Duration::from_millis(if self.started { 500 } else { 50 });
-            if !takes_early(self.sender) {
-                // The master in lockstep: the state comes about one physics step after its
-                // answer. In real time (ticks 10 ms apart) it sleeps.
-                let spin = if self.started && self.gap < SPIN_WHEN_TICKS_WITHIN {
-                    MASTER_SPIN
-                } else {
-                    Duration::ZERO
-                };
-                self.bell.wait_spinning(seen, spin, wait);
-            } else {
-                self.bell.wait(seen, wait);
-            }
+            self.bell.wait(seen, wait);
         }
     }
 

@@ -81,6 +81,8 @@ impl Ringer {
 
 /// The ringing thread: one ring per batch of asks, until the stop.
 fn ring_when_asked(shared: &Shared) {
+    // Woken once per tick, just before the physics step: it must not wait for a processor.
+    super::slice::ask_short_slice_or_log();
     let mut done = 0u32;
     loop {
         shared.asleep.store(true, Ordering::SeqCst);

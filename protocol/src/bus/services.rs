@@ -242,12 +242,15 @@ fn err<E: std::error::Error + Send + Sync + 'static>(service: &str) -> impl Fn(E
 }
 
 impl Bus {
-    /// Joins the domain as the run's process `process` (its node carries the process's name).
+    /// Joins the domain as the run's process `process` (its node carries the process's name),
+    /// and asks for a short scheduling slice for the calling thread ([`super::ask_short_slice`]).
     pub fn open_as(
         process: ProcessName,
         domain: &BusDomain,
         modules: usize,
     ) -> Result<Bus, BusError> {
+        // Every process of a run is woken every tick: let it run as soon as it is woken.
+        super::slice::ask_short_slice_or_log();
         Bus::open(&process.to_string(), domain, modules)
     }
 
