@@ -31,13 +31,13 @@ pub use payload::{
     TickMessage, TopologyMessage,
 };
 pub use ringer::{Ringer, RingerError};
-pub use slice::{ask_short_slice, ask_short_slice_or_log};
 pub use services::{
     AnswerListener, AnswerNotifier, AnswerPublisher, AnswerSubscriber, Bus, BusError, ListedNode,
     NodeLiveness, ParameterPublisher, ParameterSubscriber, StatePublisher, StateSubscriber,
     TickBell, TickBells, TickPublisher, TickSubscriber, TopologyPublisher, TopologySubscriber,
     decode_parameters, encode_parameters, list_nodes, reach_new_subscribers, remove_dead_nodes,
 };
+pub use slice::{ask_short_slice, ask_short_slice_or_log};
 
 /// Environment variable naming the run's iceoryx2 prefix.
 pub const ENV_PREFIX: &str = "YAMOR_BUS_PREFIX";
