@@ -147,7 +147,8 @@ fn replay_setpoints(
     Ok(started.elapsed().as_secs_f64())
 }
 
-/// `yamor bench --physics ...`: physics alone under other solver settings against today's.
+/// `yamor bench --physics ...`: physics alone under other settings against their engine's
+/// today.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhysicsVsReport {
     /// Simulated seconds of each replay.
@@ -163,7 +164,7 @@ impl std::fmt::Display for PhysicsVsReport {
         write!(
             f,
             "physics alone, the sim's setpoints replayed for {} s, {} rounds taking turns with \
-             today's: wall time / today's, median (min-max)",
+             its engine's today: wall time / today's, median (min-max)",
             self.seconds, self.rounds
         )?;
         for (name, ratios) in &self.ratios {
@@ -174,9 +175,9 @@ impl std::fmt::Display for PhysicsVsReport {
     }
 }
 
-/// Replays the in-process sim's setpoints of `robot` for `seconds` under today's physics and
-/// under each of `candidates`, in `repeat` rounds taking turns, so that a drift of the machine's
-/// speed falls on all alike.
+/// Replays the in-process sim's setpoints of `robot` for `seconds` under each of `candidates`,
+/// each right after its engine's today ([`crate::accuracy::today`]), in `repeat` rounds taking
+/// turns, so that a drift of the machine's speed falls on all alike.
 pub fn bench_physics_against(
     robot: &Robot,
     seconds: f64,
@@ -184,14 +185,14 @@ pub fn bench_physics_against(
     candidates: &[(String, physics_server::WorldConfig)],
 ) -> Result<PhysicsVsReport, BuildError> {
     let setpoints = crate::accuracy::record_setpoints(robot, seconds)?;
-    let today_world = SimConfig::default().world;
     let mut ratios: Vec<(String, Vec<f64>)> = candidates
         .iter()
         .map(|(n, _)| (n.clone(), Vec::new()))
         .collect();
     for _ in 0..repeat.max(1) {
-        let today = replay_setpoints(robot, &setpoints, &today_world)?;
         for ((_, world), (_, r)) in candidates.iter().zip(&mut ratios) {
+            let today_world = crate::accuracy::today(world.engine);
+            let today = replay_setpoints(robot, &setpoints, &today_world)?;
             r.push(replay_setpoints(robot, &setpoints, world)? / today);
         }
     }

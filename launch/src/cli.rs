@@ -78,6 +78,7 @@ Examples:
   yamor bench                                      physics alone against the in-process sim
   yamor bench --processes --optimize               also yamor run, and online optimisation
   yamor bench --physics 1,10,6 --repeat 6          physics alone under other solver settings
+  yamor bench --accuracy --engine mujoco --physics mujoco:step=1ms   a MuJoCo candidate's errors
   yamor bench --evolve scenarios/evolve-quick.toml genome evaluations per second")]
     Bench(BenchArgs),
     /// Co-evolve robots and their gaits with a genetic algorithm (in process, all cores).
@@ -495,9 +496,10 @@ pub struct BenchArgs {
     /// The robot to measure.
     #[arg(long, default_value = "robots/eleven.toml")]
     pub robot: PathBuf,
-    /// Simulated seconds per measurement.
-    #[arg(long, default_value_t = 30.0)]
-    pub seconds: f64,
+    /// Simulated seconds per measurement (default 30; with --accuracy the displacements' time,
+    /// default 20).
+    #[arg(long)]
+    pub seconds: Option<f64>,
     /// Repetitions of each measurement: the best is reported, except for --processes, whose
     /// sim/run pairs are reported as median and spread.
     #[arg(long, default_value_t = 3)]
@@ -515,14 +517,18 @@ pub struct BenchArgs {
     #[arg(long, value_name = "SPEC")]
     pub evolve: Option<PathBuf>,
     /// Measure accuracy instead: the 20 s displacement of the library robots' gaits and of three
-    /// random gaits, and the servo's step and tracking, against a fine reference (8 sweeps,
-    /// 0.125 ms substeps), for today's physics and every --physics configuration.
+    /// random gaits, and the servo's step and tracking, against each engine's fine reference
+    /// (rapier: 8 sweeps, 0.125 ms substeps; MuJoCo: 0.25 ms steps), for today's physics and
+    /// every --physics configuration.
     #[arg(long)]
     pub accuracy: bool,
-    /// A solver configuration to measure beside today's, as STEPS_PER_TICK,SUBSTEPS,SWEEPS[,w]
-    /// (e.g. 1,10,6). Repeatable. With --accuracy: its errors; without: the physics alone
-    /// replaying the sim's setpoints, its wall time over today's in --repeat rounds.
-    #[arg(long = "physics", value_name = "STEPS,SUBSTEPS,SWEEPS")]
+    /// A physics configuration to measure beside today's: rapier's STEPS_PER_TICK,SUBSTEPS,SWEEPS[,w]
+    /// (e.g. 1,10,6) or MuJoCo's mujoco:[step=DURATION][,contact=DURATION][,integrator=NAME]
+    /// (e.g. mujoco:step=1ms,contact=4ms; integrators implicitfast, euler, rk4, implicit).
+    /// Repeatable. With --accuracy: its errors against its engine's reference; without: the
+    /// physics alone replaying the sim's setpoints, its wall time over its engine's today in
+    /// --repeat rounds.
+    #[arg(long = "physics", value_name = "CONFIG")]
     pub physics: Vec<String>,
     /// Measure `yamor run` against `yamor sim` on chains of these lengths instead (e.g.
     /// 4,8,16,32,64): wall times, the bus's cost per process per tick, and the run's memory (PSS

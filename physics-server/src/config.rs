@@ -116,10 +116,10 @@ pub struct WorldConfig {
     /// Where the root module's frame starts in the ground plane, m (the origin in every run;
     /// tests place a robot elsewhere on a relief). The robot is lifted onto the ground there.
     pub start: [f64; 2],
-    /// Length of one MuJoCo step, s (the MuJoCo engine only; `crate::mjcf`): 2 ms, five per tick,
-    /// with the implicitfast integrator. A tick takes the whole number of steps nearest to
-    /// `tick / mujoco_step`.
-    pub mujoco_step: f64,
+    /// The MuJoCo engine's numerics (`[world.mujoco]`; the MuJoCo engine only, `crate::mjcf`):
+    /// its step (2 ms, five per tick; a tick takes the whole number of steps nearest to
+    /// `tick / step`), integrator (implicitfast) and contact time constant (4 ms).
+    pub mujoco: protocol::scenario::MujocoSettings,
     /// Hold the root module's body fixed in space (servo tests and benchmarks, not locomotion).
     pub fixed_root: bool,
     /// The servo of every module.
@@ -145,7 +145,7 @@ impl Default for WorldConfig {
             ground: true,
             terrain: protocol::scenario::Terrain::default(),
             start: [0.0, 0.0],
-            mujoco_step: crate::mjcf::STEP,
+            mujoco: protocol::scenario::MujocoSettings::default(),
             fixed_root: false,
             servo: ServoConfig::default(),
         }
@@ -188,6 +188,9 @@ impl WorldConfig {
         if let Some(terrain) = &section.terrain {
             config.terrain = terrain.terrain();
         }
+        if let Some(mujoco) = &section.mujoco {
+            config.mujoco = mujoco.settings();
+        }
         config
     }
 
@@ -221,6 +224,10 @@ impl WorldConfig {
                 damping: Some(self.servo.damping),
             }),
             terrain: Some(self.terrain.to_section()),
+            // Only a MuJoCo world records MuJoCo's numerics: a rapier run's world.toml stays as
+            // it was.
+            mujoco: (self.engine == protocol::scenario::EngineKind::Mujoco)
+                .then(|| self.mujoco.to_section()),
             changes: changes.to_vec(),
         }
     }
@@ -272,7 +279,14 @@ impl WorldConfig {
             });
         }
         positive("ground_contact_hz", self.ground_contact_hz)?;
-        positive("mujoco_step", self.mujoco_step)?;
+        if self.engine == protocol::scenario::EngineKind::Mujoco {
+            self.mujoco
+                .validate(self.tick)
+                .map_err(|e| BuildError::Config {
+                    field: "mujoco",
+                    reason: e.to_string(),
+                })?;
+        }
         finite("terrain.slope", self.terrain.slope)?;
         finite("terrain.slope_direction", self.terrain.slope_direction)?;
         finite("start", self.start[0])?;

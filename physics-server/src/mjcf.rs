@@ -15,7 +15,8 @@
 //! - the ground: a plane at the relief's lowest level, the rough relief a height field over its
 //!   extent, the staircase one box per step; a slope tilts gravity;
 //! - friction on every geom (sliding only: `condim` 3, or 1 without friction), contacts of time
-//!   constant 4 ms (`solref`, twice the step), 2 ms steps, the implicitfast integrator.
+//!   constant `[world.mujoco] contact_time` (`solref`; default 4 ms, twice the step), its step
+//!   (default 2 ms) and integrator (default implicitfast).
 //!
 //! Contacts between a module's body and its lever are excluded (`<contact><exclude>`), as rapier
 //! leaves out those of the two bodies a joint joins; every other pair of parts collides.
@@ -29,14 +30,10 @@ use protocol::scenario::Relief;
 use rapier3d::na::Isometry3;
 use std::fmt::Write;
 
-/// Length of one MuJoCo step, s: 2 ms (5 per 10 ms tick; 1 ms halves the error against MuJoCo's
-/// own fine reference at twice the cost, docs/model.md).
-pub const STEP: f64 = 0.002;
-
-/// MuJoCo steps per tick under `config`: the whole number nearest `tick / mujoco_step`, at
+/// MuJoCo steps per tick under `config`: the whole number nearest `tick / mujoco.step`, at
 /// least 1.
 pub fn steps_per_tick(config: &WorldConfig) -> u32 {
-    ((config.tick / config.mujoco_step).round() as u32).max(1)
+    ((config.tick / config.mujoco.step).round() as u32).max(1)
 }
 
 /// MuJoCo's contact dimension for a friction coefficient: 3 (normal and sliding friction), or 1
@@ -124,17 +121,19 @@ pub(crate) fn write(
     let _ = writeln!(x, "  <compiler angle=\"radian\" autolimits=\"true\"/>");
     let _ = writeln!(
         x,
-        "  <option timestep=\"{}\" integrator=\"implicitfast\" gravity=\"{} {} {}\"/>",
+        "  <option timestep=\"{}\" integrator=\"{}\" gravity=\"{} {} {}\"/>",
         config.tick / f64::from(steps),
+        config.mujoco.integrator.mjcf_name(),
         g[0],
         g[1],
         g[2]
     );
     let _ = writeln!(
         x,
-        "  <default>\n    <geom condim=\"{}\" friction=\"{} 0.005 0.0001\" solref=\"0.004 1\"/>\n  </default>",
+        "  <default>\n    <geom condim=\"{}\" friction=\"{} 0.005 0.0001\" solref=\"{} 1\"/>\n  </default>",
         contact_dimension(config.friction),
-        config.friction
+        config.friction,
+        config.mujoco.contact_time
     );
     if config.ground {
         write_hfield_asset(&mut x, &config.terrain.relief);

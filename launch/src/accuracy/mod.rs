@@ -26,8 +26,10 @@
 //! the two engines' physics lie apart, beside the twins' spread (docs/model.md says why the
 //! budgets come from the own reference).
 
+mod physics_arg;
 mod report;
 
+pub use physics_arg::{PhysicsArgError, parse_physics};
 pub use report::{AccuracyReport, EngineAccuracy};
 
 use in_process::{SimConfig, Simulation};
@@ -204,7 +206,10 @@ fn single_module() -> Robot {
 pub fn servo_step(config: &WorldConfig) -> Result<(f64, f64), BuildError> {
     let mut config = servo_bench(config);
     // Keep the solver step and read the angle every physics step: one step per "tick".
-    let dt = config.dt();
+    let dt = match config.engine {
+        EngineKind::Mujoco => config.mujoco.step,
+        _ => config.dt(),
+    };
     config.tick = dt;
     config.steps_per_tick = 1;
     let mut world = RobotWorld::build(&single_module(), &config)?;
@@ -383,45 +388,4 @@ pub enum AccuracyError {
     /// A world did not build.
     #[error("a world of the accuracy harness did not build: {0}")]
     Build(#[from] BuildError),
-}
-
-/// Why a `--physics` configuration was refused.
-#[derive(Debug, thiserror::Error)]
-#[error(
-    "--physics {text}: {reason} (expected STEPS_PER_TICK,SUBSTEPS,SWEEPS[,w], e.g. 1,10,6 or 1,5,2,w)"
-)]
-pub struct PhysicsArgError {
-    /// The text given.
-    pub text: String,
-    /// What is wrong with it.
-    pub reason: String,
-}
-
-/// Parses `STEPS_PER_TICK,SUBSTEPS,SWEEPS[,w]` (`w`: warm-started joints) into today's world with those solver settings.
-pub fn parse_physics(text: &str) -> Result<WorldConfig, PhysicsArgError> {
-    let err = |reason: String| PhysicsArgError {
-        text: text.into(),
-        reason,
-    };
-    let (text_numbers, warmstart_joints) = match text.strip_suffix(",w") {
-        Some(rest) => (rest, true),
-        None => (text, false),
-    };
-    let numbers: Vec<u32> = text_numbers
-        .split(',')
-        .map(|n| n.trim().parse::<u32>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| err(e.to_string()))?;
-    let [steps_per_tick, substeps, solver_sweeps] = numbers[..] else {
-        return Err(err(format!("{} numbers, not 3", numbers.len())));
-    };
-    let config = WorldConfig {
-        steps_per_tick,
-        substeps,
-        solver_sweeps,
-        warmstart_joints,
-        ..WorldConfig::default()
-    };
-    config.validate().map_err(|e| err(e.to_string()))?;
-    Ok(config)
 }

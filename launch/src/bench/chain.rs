@@ -2,11 +2,12 @@
 //! chain of N modules (a snake: pitch joints, a travelling wave) runs the same simulated time in
 //! one process and as N + 2 processes, and the run's memory is sampled while it goes: the
 //! proportional set size (PSS, from `/proc/PID/smaps_rollup`) of every process the run started,
-//! and the files the run's bus holds in `/dev/shm`.
+//! and the files the run's bus holds in `/dev/shm`. The engine is the caller's (`--engine`).
 
 use super::{ProcessBenchError, ProcessBenchReport, bench_processes};
+use physics_server::EngineKind;
 use protocol::Robot;
-use protocol::scenario::Scenario;
+use protocol::scenario::{Scenario, WorldSection};
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -44,6 +45,8 @@ impl ChainRow {
 /// The N table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChainReport {
+    /// The physics engine of every run.
+    pub engine: EngineKind,
     /// Simulated seconds of each run.
     pub seconds: f64,
     /// One row per chain length.
@@ -54,8 +57,9 @@ impl std::fmt::Display for ChainReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "chains of N modules, {} simulated s, yamor sim against yamor run (N + 2 processes):",
-            self.seconds
+            "{}: chains of N modules, {} simulated s, yamor sim against yamor run (N + 2 \
+             processes):",
+            self.engine, self.seconds
         )?;
         writeln!(
             f,
@@ -124,10 +128,12 @@ pub fn chain_robot_toml(n: usize) -> String {
     out
 }
 
-/// Measures each chain length of `lengths` over `seconds` of simulated time, in `scratch`.
+/// Measures each chain length of `lengths` over `seconds` of simulated time under `engine`, in
+/// `scratch`.
 pub fn bench_chains(
     lengths: &[usize],
     seconds: f64,
+    engine: EngineKind,
     scratch: &Path,
 ) -> Result<ChainReport, ChainBenchError> {
     let mut rows = Vec::new();
@@ -143,8 +149,12 @@ pub fn bench_chains(
         std::fs::create_dir_all(scratch).map_err(write)?;
         std::fs::write(&path, chain_robot_toml(n)).map_err(write)?;
         let robot = Robot::load(&path).map_err(|e| ChainBenchError::Robot(e.to_string()))?;
-        let scenario = Scenario::for_robot(robot, path.clone(), seconds, 0)
+        let mut scenario = Scenario::for_robot(robot, path.clone(), seconds, 0)
             .map_err(|e| ChainBenchError::Robot(e.to_string()))?;
+        scenario.file.world = Some(WorldSection {
+            engine: Some(engine),
+            ..WorldSection::default()
+        });
         let sampler = MemorySampler::start();
         let report = bench_processes(&scenario, &path);
         let memory = sampler.stop();
@@ -159,7 +169,11 @@ pub fn bench_chains(
             shm_files: memory.shm_files,
         });
     }
-    Ok(ChainReport { seconds, rows })
+    Ok(ChainReport {
+        engine,
+        seconds,
+        rows,
+    })
 }
 
 /// The peaks a [`MemorySampler`] saw.

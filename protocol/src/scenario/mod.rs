@@ -20,6 +20,7 @@
 mod error;
 mod learner;
 mod link;
+mod mujoco;
 mod range;
 mod terrain;
 mod timing;
@@ -30,6 +31,7 @@ pub use learner::{
     CmaesSettings, LearnerKind, LearnerSettingError, LearnerSpec, MAX_REEVALUATION, SpsaSettings,
 };
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
+pub use mujoco::{Integrator, MujocoSection, MujocoSettings};
 pub use range::{Range, WorldSectionError};
 pub use terrain::{
     MAX_SAMPLES_PER_SIDE, MAX_STEPS, RELIEF_CHANGE_REFUSED, ROUGH_DEFAULT, Relief,

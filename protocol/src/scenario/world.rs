@@ -14,6 +14,8 @@
 //! no_load_speed = 6.545       # rad/s
 //! stiffness = 5.0             # PD gain, N m/rad
 //! damping = 0.15              # PD gain, N m s/rad
+//! [world.mujoco]             # the MuJoCo engine's numerics: see `mujoco.rs`
+//! step = 0.002                # s
 //! [world.terrain]            # the ground: see `terrain.rs` (flat and level by default)
 //! kind = "rough"
 //! slope = 5.0                 # degrees
@@ -30,6 +32,7 @@
 //! `physics_server::WorldConfig::default`, documented there). [`WorldSection::validate`] checks
 //! each against the range [`WORLD_RANGES`] states, with the reason for the range.
 
+use super::mujoco::MujocoSection;
 use super::range::{Range, WorldSectionError};
 use super::terrain::{RELIEF_CHANGE_REFUSED, TerrainSection};
 use crate::message::Tick;
@@ -168,6 +171,9 @@ pub struct WorldSection {
     /// The ground (absent: flat and level).
     #[serde(default)]
     pub terrain: Option<TerrainSection>,
+    /// The MuJoCo engine's numerics (absent: its defaults; rapier ignores them).
+    #[serde(default)]
+    pub mujoco: Option<MujocoSection>,
     /// Changes during the run, in any order.
     #[serde(default, rename = "change")]
     pub changes: Vec<WorldChangeSpec>,
@@ -263,6 +269,9 @@ impl WorldSection {
         }
         if let Some(terrain) = &self.terrain {
             terrain.validate()?;
+        }
+        if let Some(mujoco) = &self.mujoco {
+            mujoco.settings().validate(TICK)?;
         }
         for (i, change) in self.changes.iter().enumerate() {
             let at = |field: &str, problem: String| WorldSectionError {
@@ -378,6 +387,11 @@ mod tests {
                 "world.change.terrain.slope",
             ),
             ("[terrain]\nslope = 40.0", "world.terrain.slope"),
+            ("[mujoco]\nstep = 0.003", "world.mujoco.step"),
+            (
+                "[mujoco]\ncontact_time = 0.001",
+                "world.mujoco.contact_time",
+            ),
             (
                 "[[change]]\ntime = 1.0\nfriction = 9.0",
                 "world.change.friction",

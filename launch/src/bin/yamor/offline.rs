@@ -96,15 +96,15 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
         println!("{report}");
         return Ok(());
     }
-    if !(args.seconds.is_finite() && args.seconds > 0.0) {
-        bail!("--seconds: {} is not a positive duration", args.seconds);
-    }
+    let seconds = positive_seconds(args.seconds.unwrap_or(BENCH_SECONDS))?;
     if !args.chain.is_empty() {
         let scratch =
             std::env::temp_dir().join(format!("yamor-bench-chain-{}", std::process::id()));
-        let report = bench::bench_chains(&args.chain, args.seconds, &scratch);
-        let _ = std::fs::remove_dir_all(&scratch);
-        println!("{}", report?);
+        for engine in bench_engines(args.engine)? {
+            let report = bench::bench_chains(&args.chain, seconds, engine, &scratch);
+            let _ = std::fs::remove_dir_all(&scratch);
+            println!("{}", report?);
+        }
         return Ok(());
     }
     let robot = Robot::load(&args.robot)?;
@@ -119,7 +119,7 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
             .iter()
             .map(|text| Ok((text.clone(), launch::accuracy::parse_physics(text)?)))
             .collect::<Result<Vec<_>>>()?;
-        let report = bench::bench_physics_against(&robot, args.seconds, args.repeat, &candidates)?;
+        let report = bench::bench_physics_against(&robot, seconds, args.repeat, &candidates)?;
         println!("{report}");
         return Ok(());
     }
@@ -132,12 +132,11 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
             engine,
             ..physics_server::WorldConfig::default()
         };
-        let physics = bench::bench(&robot, &world, args.seconds, args.repeat)?;
+        let physics = bench::bench(&robot, &world, seconds, args.repeat)?;
         println!("{physics}");
         let mut processes = None;
         if args.processes {
-            let mut scenario =
-                Scenario::for_robot(robot.clone(), args.robot.clone(), args.seconds, 0)?;
+            let mut scenario = Scenario::for_robot(robot.clone(), args.robot.clone(), seconds, 0)?;
             scenario.file.world = Some(protocol::scenario::WorldSection {
                 engine: Some(engine),
                 ..Default::default()
@@ -156,7 +155,7 @@ pub(crate) fn bench_command(args: BenchArgs) -> Result<()> {
         println!("{side_by_side}");
     }
     if args.optimize {
-        let mut scenario = Scenario::for_robot(robot, args.robot.clone(), args.seconds, 0)?;
+        let mut scenario = Scenario::for_robot(robot, args.robot.clone(), seconds, 0)?;
         scenario.file.optimizer = Some(OptimizerSpec {
             start: OptimizerStart::Random,
             symmetric: true,
@@ -186,12 +185,23 @@ fn accuracy(args: &BenchArgs) -> Result<()> {
     for text in &args.physics {
         candidates.push((text.clone(), launch::accuracy::parse_physics(text)?));
     }
-    let seconds = launch::accuracy::DISPLACEMENT_TIME;
+    let seconds = positive_seconds(args.seconds.unwrap_or(launch::accuracy::DISPLACEMENT_TIME))?;
     let report = launch::accuracy::measure(&robots, &engines, &candidates, seconds, &|name| {
         eprintln!("measuring {name}")
     })?;
     println!("{report}");
     Ok(())
+}
+
+/// Simulated seconds of a `yamor bench` measurement without `--seconds`.
+const BENCH_SECONDS: f64 = 30.0;
+
+/// `--seconds`, if it is a positive duration.
+fn positive_seconds(seconds: f64) -> Result<f64> {
+    if !(seconds.is_finite() && seconds > 0.0) {
+        bail!("--seconds: {seconds} is not a positive duration");
+    }
+    Ok(seconds)
 }
 
 /// The engines `yamor bench` measures: `--engine`'s, else every engine built in.

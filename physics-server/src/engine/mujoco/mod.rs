@@ -1,6 +1,7 @@
 //! The MuJoCo engine (cargo feature `mujoco`; docs/model.md, "The MuJoCo engine"): MuJoCo 3.17
-//! through `mujoco-rs`, compiled from the MJCF of [`crate::mjcf`], 5 steps of 2 ms per tick with
-//! the implicitfast integrator, each servo a general actuator ([`drive`]).
+//! through `mujoco-rs`, compiled from the MJCF of [`crate::mjcf`], by default 5 steps of 2 ms per
+//! tick with the implicitfast integrator (`[world.mujoco]`), each servo a general actuator
+//! ([`drive`]).
 //!
 //! MuJoCo runs single-threaded here and is deterministic: the same model, setpoints and changes
 //! give bit-identical trajectories, in one process or another.
@@ -56,12 +57,16 @@ pub(crate) struct MujocoEngine {
 /// This module is the engine (`crate::engine::engines_built_in` lists MuJoCo).
 pub(crate) const BUILT_IN: bool = true;
 
-/// MuJoCo's fine reference (`crate::engine::fine_reference`): 0.25 ms steps, eight per default
-/// step.
+/// MuJoCo's fine reference (`crate::engine::fine_reference`): the default world in 0.25 ms
+/// steps, eight per default step, with the default integrator and contact time constant.
 pub(crate) fn fine_reference() -> WorldConfig {
+    let today = WorldConfig::default().mujoco;
     WorldConfig {
         engine: protocol::scenario::EngineKind::Mujoco,
-        mujoco_step: mjcf::STEP / 8.0,
+        mujoco: protocol::scenario::MujocoSettings {
+            step: today.step / 8.0,
+            ..today
+        },
         ..WorldConfig::default()
     }
 }
