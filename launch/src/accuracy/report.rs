@@ -176,8 +176,13 @@ impl AccuracyReport {
             write!(f, "{:>16}", format!("vs {} ref", against.engine))?;
         }
         write!(f, "{:>16}", "twins, largest")?;
-        for (name, ..) in &candidates {
-            write!(f, "{name:>16}")?;
+        // Each candidate's column as wide as its name, at least 16.
+        let widths: Vec<usize> = candidates
+            .iter()
+            .map(|(name, ..)| (name.len() + 2).max(16))
+            .collect();
+        for ((name, ..), w) in candidates.iter().zip(&widths) {
+            write!(f, "{name:>w$}")?;
         }
         writeln!(f, "{:>12}", "budget")?;
         let today_errors: Vec<Vec<f64>> = self
@@ -195,9 +200,9 @@ impl AccuracyReport {
                 write!(f, "{:>16.3e}", errors[row])?;
             }
             write!(f, "{:>16.3e}", spread.get(row).copied().unwrap_or(f64::NAN))?;
-            for errors in &candidate_errors {
+            for (errors, w) in candidate_errors.iter().zip(&widths) {
                 let mark = if errors[row] <= budget[row] { ' ' } else { '!' };
-                write!(f, "{:>15.3e}{mark}", errors[row])?;
+                write!(f, "{:>w$.3e}{mark}", errors[row], w = w - 1)?;
             }
             writeln!(f, "{:>12.3e}", budget[row])?;
         }
@@ -207,8 +212,8 @@ impl AccuracyReport {
             write!(f, "{:>16.4}", errors[..displacements].iter().sum::<f64>())?;
         }
         write!(f, "{:>16}", "")?;
-        for errors in &candidate_errors {
-            write!(f, "{:>16.4}", errors[..displacements].iter().sum::<f64>())?;
+        for (errors, w) in candidate_errors.iter().zip(&widths) {
+            write!(f, "{:>w$.4}", errors[..displacements].iter().sum::<f64>())?;
         }
         writeln!(f)?;
         let first = self.engines.first().map_or(1.0, |e| e.today.wall);
@@ -220,8 +225,8 @@ impl AccuracyReport {
             e.today.wall / first
         )?;
         write!(f, "{:>w$}", "", w = 16 * self.engines.len())?;
-        for (_, _, figures) in &candidates {
-            write!(f, "{:>16.3}", figures.wall / first)?;
+        for ((_, _, figures), w) in candidates.iter().zip(&widths) {
+            write!(f, "{:>w$.3}", figures.wall / first)?;
         }
         if candidates.is_empty() {
             return Ok(());
@@ -229,9 +234,9 @@ impl AccuracyReport {
         writeln!(f)?;
         write!(f, "{:<28}", "within budget (no '!')")?;
         write!(f, "{:>w$}", "", w = 16 * (self.engines.len() + 1))?;
-        for (_, _, figures) in &candidates {
+        for ((_, _, figures), w) in candidates.iter().zip(&widths) {
             let within = self.within_budget(figures, engine);
-            write!(f, "{:>16}", if within { "yes" } else { "no" })?;
+            write!(f, "{:>w$}", if within { "yes" } else { "no" })?;
         }
         Ok(())
     }
