@@ -163,3 +163,49 @@ fn the_steps_stand_at_their_levels() {
         assert!((h - relief.height(x, 0.2)).abs() < 1e-9, "at {x}: {h}");
     }
 }
+
+/// How deep a resting module sinks into the ground with contacts of time constant `tau` s: the
+/// lowest point of its boxes after 2 s at rest, below the ground, m.
+fn resting_sink(tau: f64) -> f64 {
+    let config = WorldConfig {
+        mujoco: protocol::scenario::MujocoSettings {
+            contact_time: tau,
+            ..protocol::scenario::MujocoSettings::default()
+        },
+        ..WorldConfig::default()
+    };
+    let mut e = engine(&robot(SINGLE), &config);
+    for _ in 0..200 {
+        e.step_tick(&[holding(0.0, 0.0)], &config);
+    }
+    -e.lowest_point()
+}
+
+/// MuJoCo's soft contact (damping ratio 1) comes to rest where its reference acceleration
+/// balances gravity: per contact `d (k d r) = (1 - d) a`, `k = 1 / (d_max^2 tau^2)`, so the sink
+/// is `r = (1 - d) / d^2 * d_max^2 * tau^2 * a`, where `a` is the share of gravity's
+/// acceleration that contact's regulariser carries (at most `g` for one contact alone; the
+/// module rests on several, which share it) and the impedance `d` stays at MuJoCo's 0.9 for a
+/// sink far below its 1 mm width. So the sink grows with the square of the time constant:
+/// MuJoCo's own 20 ms lets a resting module sink 25 times deeper than today's 4 ms.
+#[test]
+fn a_resting_module_sinks_with_the_square_of_the_contact_time_constant_within_the_one_contact_bound()
+ {
+    let (d, d_max): (f64, f64) = (0.9, 0.95);
+    let one_contact = |tau: f64| (1.0 - d) / (d * d) * d_max * d_max * tau * tau * 9.81;
+    let mut sinks = Vec::new();
+    for tau in [0.004, 0.02] {
+        let sink = resting_sink(tau);
+        assert!(
+            sink > 0.0 && sink <= one_contact(tau),
+            "tau {tau} s: sink {sink} m, beyond one contact's {} m",
+            one_contact(tau)
+        );
+        sinks.push(sink);
+    }
+    let ratio = sinks[1] / sinks[0];
+    assert!(
+        (ratio / 25.0 - 1.0).abs() < 0.05,
+        "20 ms sinks {ratio} times deeper than 4 ms, not (20 / 4)^2 = 25"
+    );
+}
