@@ -168,3 +168,24 @@ fn a_gravity_change_takes_effect_at_once() {
         );
     }
 }
+
+/// `[world.mujoco]` sets the MuJoCo engine's numerics, and a MuJoCo run's recorded world
+/// (`to_section`, what world.toml holds) reads back to the same numerics; a rapier world records
+/// no MuJoCo section, so a rapier run's world.toml is what it was.
+#[test]
+fn the_mujoco_section_reaches_the_world_and_a_recorded_world_reads_back_the_same_numerics() {
+    let world = section(
+        "engine = \"mujoco\"\n[mujoco]\nstep = 0.001\nintegrator = \"implicit\"\ncontact_time = 0.02",
+    );
+    let config = WorldConfig::from_section(&world);
+    assert_eq!(config.mujoco.step, 0.001);
+    assert_eq!(config.mujoco.contact_time, 0.02);
+    assert_eq!(
+        config.mujoco.integrator,
+        protocol::scenario::Integrator::Implicit
+    );
+    let back = WorldConfig::from_section(&config.to_section(&[]));
+    assert_eq!((back.engine, back.mujoco), (config.engine, config.mujoco));
+    let rapier = WorldConfig::default().to_section(&[]);
+    assert_eq!(rapier.mujoco, None);
+}
