@@ -167,9 +167,17 @@ impl std::fmt::Display for PhysicsVsReport {
              its engine's today: wall time / today's, median (min-max)",
             self.seconds, self.rounds
         )?;
+        let w = self
+            .ratios
+            .iter()
+            .map(|(n, _)| n.len())
+            .max()
+            .unwrap_or(0)
+            .max(14)
+            + 2;
         for (name, ratios) in &self.ratios {
             let (m, lo, hi) = processes::spread(ratios.clone());
-            write!(f, "\n  {name:<16}{m:8.3}  ({lo:.3}-{hi:.3})")?;
+            write!(f, "\n  {name:<w$}{m:8.3}  ({lo:.3}-{hi:.3})")?;
         }
         Ok(())
     }
