@@ -120,6 +120,12 @@ pub struct WorldConfig {
     /// with the implicitfast integrator. A tick takes the whole number of steps nearest to
     /// `tick / mujoco_step`.
     pub mujoco_step: f64,
+    /// Length of one ODE step, s (the ODE engine only; docs/model.md, "The ODE engine"): 2 ms,
+    /// five QuickSteps per tick. A tick takes the whole number of steps nearest to
+    /// `tick / ode_step`.
+    pub ode_step: f64,
+    /// QuickStep iterations per ODE step (the ODE engine only): 20.
+    pub ode_iterations: u32,
     /// Hold the root module's body fixed in space (servo tests and benchmarks, not locomotion).
     pub fixed_root: bool,
     /// The servo of every module.
@@ -146,6 +152,8 @@ impl Default for WorldConfig {
             terrain: protocol::scenario::Terrain::default(),
             start: [0.0, 0.0],
             mujoco_step: crate::mjcf::STEP,
+            ode_step: 0.002,
+            ode_iterations: 20,
             fixed_root: false,
             servo: ServoConfig::default(),
         }
@@ -273,6 +281,13 @@ impl WorldConfig {
         }
         positive("ground_contact_hz", self.ground_contact_hz)?;
         positive("mujoco_step", self.mujoco_step)?;
+        positive("ode_step", self.ode_step)?;
+        if self.ode_iterations == 0 {
+            return Err(BuildError::Config {
+                field: "ode_iterations",
+                reason: "must be at least 1".into(),
+            });
+        }
         finite("terrain.slope", self.terrain.slope)?;
         finite("terrain.slope_direction", self.terrain.slope_direction)?;
         finite("start", self.start[0])?;

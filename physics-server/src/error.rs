@@ -12,9 +12,7 @@ pub enum BuildError {
         reason: String,
     },
     /// The configuration asks for an engine this binary was built without.
-    #[error(
-        "this binary has no {engine} engine: get it with scripts/fetch-mujoco.sh, then build with --features mujoco"
-    )]
+    #[error("this binary has no {engine} engine: {}", how_to_get(*engine))]
     EngineMissing {
         /// The engine asked for.
         engine: protocol::scenario::EngineKind,
@@ -68,4 +66,14 @@ pub enum BuildError {
         /// `body` or `lever`.
         part_b: &'static str,
     },
+}
+
+/// How to get a binary with `engine`, as the end of a sentence.
+fn how_to_get(engine: protocol::scenario::EngineKind) -> &'static str {
+    use protocol::scenario::EngineKind;
+    match engine {
+        EngineKind::Mujoco => "get it with scripts/fetch-mujoco.sh, then build with --features mujoco",
+        EngineKind::Ode => "install Debian's libode-dev (apt-get install libode-dev), then build with --features ode",
+        EngineKind::Rapier => "rapier is always built in",
+    }
 }

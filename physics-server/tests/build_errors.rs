@@ -120,11 +120,11 @@ fn an_engine_the_binary_lacks_is_refused_with_how_to_get_it() {
         }
         for result in [built, checked] {
             let err = result.expect_err("refused").to_string();
-            assert!(
-                err.contains(engine.name())
-                    && err.contains("scripts/fetch-mujoco.sh, then build with --features mujoco"),
-                "{err}"
-            );
+            let how = match engine {
+                physics_server::EngineKind::Ode => "then build with --features ode",
+                _ => "scripts/fetch-mujoco.sh, then build with --features mujoco",
+            };
+            assert!(err.contains(engine.name()) && err.contains(how), "{err}");
         }
     }
     assert_eq!(engines()[0], physics_server::EngineKind::Rapier);

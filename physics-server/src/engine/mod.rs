@@ -2,13 +2,15 @@
 //!
 //! [`crate::RobotWorld`] holds what does not depend on the engine (the [`WorldConfig`], each
 //! module's servo state, the tick count) and drives one [`Engine`]: rapier
-//! ([`rapier::RapierEngine`], the default, always built) or MuJoCo (`engine/mujoco/`, behind the
-//! cargo feature `mujoco`). Every engine is built from the same [`Layout`] (rigid bodies, parts,
+//! ([`rapier::RapierEngine`], the default, always built), MuJoCo (`engine/mujoco/`, behind the
+//! cargo feature `mujoco`) or ODE (`engine/ode/`, behind the cargo feature `ode`). Every engine is built from the same [`Layout`] (rigid bodies, parts,
 //! module frames, already placed on the terrain) and maps the servo law of `crate::servo`
 //! (docs/model.md, "The servo") onto its own actuators.
 
 #[cfg(feature = "mujoco")]
 mod mujoco;
+#[cfg(feature = "ode")]
+mod ode;
 pub(crate) mod rapier;
 
 use crate::config::WorldConfig;
@@ -17,6 +19,8 @@ use crate::layout::Layout;
 use crate::servo::Setpoint;
 use protocol::pose::Pose;
 pub use protocol::scenario::EngineKind;
+#[cfg(any(feature = "mujoco", feature = "ode"))]
+use rapier3d::na::Isometry3;
 
 /// What one module's servo is asked to do during the coming tick (engine-independent).
 #[derive(Debug, Clone, Copy)]
@@ -65,11 +69,13 @@ pub(crate) type AnyEngine = Box<dyn Engine + Send>;
 
 /// The engines this binary was built with, the default (rapier) first.
 pub fn engines_built_in() -> &'static [EngineKind] {
-    #[cfg(feature = "mujoco")]
-    if mujoco::BUILT_IN {
-        return &[EngineKind::Rapier, EngineKind::Mujoco];
-    }
-    &[EngineKind::Rapier]
+    &[
+        EngineKind::Rapier,
+        #[cfg(feature = "mujoco")]
+        EngineKind::Mujoco,
+        #[cfg(feature = "ode")]
+        EngineKind::Ode,
+    ]
 }
 
 /// Whether the binary has `engine`; if not, the error that says how to get it.
@@ -89,8 +95,11 @@ pub fn fine_reference(engine: EngineKind) -> WorldConfig {
         EngineKind::Rapier => rapier::fine_reference(),
         #[cfg(feature = "mujoco")]
         EngineKind::Mujoco => mujoco::fine_reference(),
-        #[cfg(not(feature = "mujoco"))]
-        EngineKind::Mujoco => WorldConfig {
+        #[cfg(feature = "ode")]
+        EngineKind::Ode => ode::fine_reference(),
+        #[cfg(not(all(feature = "mujoco", feature = "ode")))]
+        #[allow(unreachable_patterns)]
+        _ => WorldConfig {
             engine,
             ..WorldConfig::default()
         },
@@ -104,9 +113,23 @@ pub(crate) fn build(layout: &Layout, config: &WorldConfig) -> Result<AnyEngine, 
         EngineKind::Rapier => Ok(Box::new(rapier::RapierEngine::build(layout, config))),
         #[cfg(feature = "mujoco")]
         EngineKind::Mujoco => mujoco::build(layout, config),
-        #[cfg(not(feature = "mujoco"))]
-        EngineKind::Mujoco => Err(BuildError::EngineMissing {
+        #[cfg(feature = "ode")]
+        EngineKind::Ode => ode::build(layout, config),
+        #[cfg(not(all(feature = "mujoco", feature = "ode")))]
+        #[allow(unreachable_patterns)]
+        _ => Err(BuildError::EngineMissing {
             engine: config.engine,
         }),
+    }
+}
+
+/// A pose of the project's kind from an f64 isometry.
+#[cfg(any(feature = "mujoco", feature = "ode"))]
+pub(crate) fn to_pose(p: &Isometry3<f64>) -> Pose {
+    let t = p.translation.vector;
+    let q = p.rotation.quaternion();
+    Pose {
+        position: [t.x, t.y, t.z],
+        orientation: [q.i, q.j, q.k, q.w],
     }
 }

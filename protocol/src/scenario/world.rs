@@ -3,7 +3,7 @@
 //!
 //! ```toml
 //! [world]
-//! engine = "rapier"           # or "mujoco" (a binary built with the feature `mujoco`)
+//! engine = "rapier"           # or "mujoco", "ode" (a binary built with that cargo feature)
 //! friction = 1.0              # Coulomb coefficient, modules on the ground and on each other
 //! gravity = 9.81              # m/s^2
 //! body_mass_fraction = 0.7    # the body part's share of the module's 0.25 kg (the lever: rest)
@@ -45,17 +45,20 @@ pub enum EngineKind {
     Rapier,
     /// MuJoCo (a binary built with the cargo feature `mujoco`).
     Mujoco,
+    /// ODE, the paper's engine (a binary built with the cargo feature `ode`).
+    Ode,
 }
 
 impl EngineKind {
     /// Every engine, the default first.
-    pub const ALL: [EngineKind; 2] = [EngineKind::Rapier, EngineKind::Mujoco];
+    pub const ALL: [EngineKind; 3] = [EngineKind::Rapier, EngineKind::Mujoco, EngineKind::Ode];
 
-    /// Its name in files and on the command line: `rapier`, `mujoco`.
+    /// Its name in files and on the command line: `rapier`, `mujoco`, `ode`.
     pub fn name(self) -> &'static str {
         match self {
             EngineKind::Rapier => "rapier",
             EngineKind::Mujoco => "mujoco",
+            EngineKind::Ode => "ode",
         }
     }
 }
@@ -73,7 +76,7 @@ impl std::str::FromStr for EngineKind {
         EngineKind::ALL
             .into_iter()
             .find(|e| e.name() == name)
-            .ok_or_else(|| format!("`{name}` is not an engine: rapier or mujoco"))
+            .ok_or_else(|| format!("`{name}` is not an engine: rapier, mujoco or ode"))
     }
 }
 
@@ -389,17 +392,17 @@ mod tests {
     }
 
     #[test]
-    fn the_engine_is_rapier_or_mujoco_and_anything_else_is_refused_with_the_choices() {
+    fn the_engine_is_rapier_mujoco_or_ode_and_anything_else_is_refused_with_the_choices() {
         assert_eq!(parse("").expect("parses").engine, None);
         for engine in EngineKind::ALL {
             let text = format!("engine = \"{engine}\"");
             assert_eq!(parse(&text).expect("parses").engine, Some(engine));
             assert_eq!(engine.name().parse::<EngineKind>(), Ok(engine));
         }
-        let err = parse("engine = \"ode\"").expect_err("unknown").to_string();
-        assert!(err.contains("ode") && err.contains("mujoco"), "{err}");
-        let err = "ode".parse::<EngineKind>().expect_err("unknown");
-        assert!(err.contains("rapier or mujoco"), "{err}");
+        let err = parse("engine = \"bullet\"").expect_err("unknown").to_string();
+        assert!(err.contains("bullet") && err.contains("mujoco"), "{err}");
+        let err = "bullet".parse::<EngineKind>().expect_err("unknown");
+        assert!(err.contains("rapier, mujoco or ode"), "{err}");
         assert_eq!(EngineKind::default(), EngineKind::Rapier);
     }
 

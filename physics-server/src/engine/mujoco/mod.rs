@@ -9,7 +9,7 @@ mod drive;
 #[cfg(test)]
 mod tests;
 
-use super::{AnyEngine, Engine, ServoState};
+use super::{AnyEngine, Engine, ServoState, to_pose};
 use crate::config::WorldConfig;
 use crate::error::BuildError;
 use crate::layout::Layout;
@@ -52,9 +52,6 @@ pub(crate) struct MujocoEngine {
     hinges: Vec<Hinge>,
     boxes: Vec<Box_>,
 }
-
-/// This module is the engine (`crate::engine::engines_built_in` lists MuJoCo).
-pub(crate) const BUILT_IN: bool = true;
 
 /// MuJoCo's fine reference (`crate::engine::fine_reference`): 0.25 ms steps, eight per default
 /// step.
@@ -283,14 +280,5 @@ impl Engine for MujocoEngine {
     fn module_pose(&self, module: usize) -> Option<Pose> {
         let h = self.hinges.get(module)?;
         Some(to_pose(&(self.body_pose(h.carrier) * h.frame_in_carrier)))
-    }
-}
-
-fn to_pose(p: &Isometry3<f64>) -> Pose {
-    let t = p.translation.vector;
-    let q = p.rotation.quaternion();
-    Pose {
-        position: [t.x, t.y, t.z],
-        orientation: [q.i, q.j, q.k, q.w],
     }
 }
