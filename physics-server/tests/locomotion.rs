@@ -18,7 +18,7 @@ fn crawl(engine: EngineKind, amp: f64) -> RobotWorld {
     w
 }
 
-/// A 0.5 rad travelling wave moves the snake's root well over 5 cm in 10 s (measured 0.27 m),
+/// A 0.5 rad travelling wave moves the snake's root well over 5 cm in 10 s (measured 0.27-0.28 m),
 /// along the snake's axis (sideways drift under a tenth of the progress), and never pushes it into
 /// the ground by more than 1 mm.
 #[test]
@@ -27,6 +27,8 @@ fn a_snake_with_a_travelling_wave_crawls() {
         let w = crawl(engine, 0.5);
         let [x, y] = w.root_pose().planar();
         let distance = x.hypot(y);
+        // The figure of docs/model.md's engine table (`--nocapture` shows it).
+        eprintln!("{engine}: the snake crawled {distance:.3} m in 10 s");
         assert!(distance > 0.05, "{engine}: moved {distance} m");
         assert!(
             y.abs() < 0.1 * distance,

@@ -112,9 +112,10 @@ fn the_servo_torque_never_exceeds_its_rating() {
                 // Saturated: on the torque-speed line at the tick's mean speed (5 % for the
                 // curvature of the exponential within a tick), and exactly on it at the last
                 // step.
-                // MuJoCo's implicit 2 ms steps take the back-EMF at each step's end speed, half a
-                // step's gain late: b (T / I) h / 2 = T (1 ms / (I / b = 20 ms)), 5 % more.
-                let slack = if engine == physics_server::EngineKind::Mujoco {
+                // MuJoCo's and ODE's implicit 2 ms steps take the back-EMF at each step's end
+                // speed, half a step's gain late: b (T / I) h / 2 = T (1 ms / (I / b = 20 ms)),
+                // 5 % more.
+                let slack = if engine != physics_server::EngineKind::Rapier {
                     0.1
                 } else {
                     0.05
