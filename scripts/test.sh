@@ -39,18 +39,32 @@ need_mujoco() {
     scripts/fetch-mujoco.sh
 }
 
+# The ODE engine's library (the `ode` feature; built and tested beside the others): Debian's
+# libode-dev (ODE 0.16, double precision), installed with apt-get if it is missing.
+need_ode() {
+    if dpkg-query -W -f='${Status}' libode-dev 2>/dev/null | grep -q "install ok installed"; then
+        return
+    fi
+    echo "scripts/test.sh: libode-dev is missing; installing Debian's libode-dev" >&2
+    if ! apt_install -q libode-dev >/dev/null; then
+        echo "scripts/test.sh: could not install libode-dev (the ODE engine's library); install it with apt-get install libode-dev" >&2
+        exit 1
+    fi
+}
+
 # One build of everything the tests need (dependencies at opt-level 3, see Cargo.toml); the
 # cross-process tests use its binaries in target/debug.
 build() {
-    cargo build --workspace --all-targets --locked --features mujoco
+    cargo build --workspace --all-targets --locked --features mujoco,ode
 }
 
 run_tests() {
-    cargo test --workspace --locked --features mujoco "$@"
+    cargo test --workspace --locked --features mujoco,ode "$@"
 }
 
 need_chromium
 need_slurm
 need_mujoco
+need_ode
 build
 run_tests "$@"

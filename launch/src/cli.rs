@@ -188,9 +188,9 @@ impl ExecutorArgs {
 /// The physics engine of a command that takes a scenario (docs/model.md, "The engines").
 #[derive(Debug, Clone, Copy, Default, Args)]
 pub struct EngineArgs {
-    /// The physics engine, over the file's `[world] engine`: rapier (the default) or mujoco (a
-    /// binary built with --features mujoco).
-    #[arg(long, value_name = "rapier|mujoco")]
+    /// The physics engine, over the file's `[world] engine`: rapier (the default), mujoco or ode
+    /// (a binary built with --features mujoco or --features ode).
+    #[arg(long, value_name = "rapier|mujoco|ode")]
     pub engine: Option<physics_server::EngineKind>,
 }
 
@@ -531,7 +531,7 @@ pub struct BenchArgs {
     pub chain: Vec<usize>,
     /// Measure this engine only (default: every engine built in, side by side; --evolve and
     /// --optimize: the file's engine, else rapier).
-    #[arg(long, value_name = "rapier|mujoco")]
+    #[arg(long, value_name = "rapier|mujoco|ode")]
     pub engine: Option<physics_server::EngineKind>,
 }
 

@@ -27,10 +27,11 @@ pub fn binaries() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let features: &[&str] = if cfg!(feature = "mujoco") {
-            &["--features", "mujoco"]
-        } else {
-            &[]
+        let features: &[&str] = match (cfg!(feature = "mujoco"), cfg!(feature = "ode")) {
+            (true, true) => &["--features", "mujoco,ode"],
+            (true, false) => &["--features", "mujoco"],
+            (false, true) => &["--features", "ode"],
+            (false, false) => &[],
         };
         let status = Command::new(cargo)
             .args(["build", "--workspace", "--bins"])

@@ -1,5 +1,5 @@
 //! `yamor bench` with more than one engine built in: every measurement for each engine, side by
-//! side, with their ratio.
+//! side, with each one's ratio to the default.
 
 use super::{BenchReport, ProcessBenchSeries};
 use physics_server::EngineKind;
@@ -64,23 +64,24 @@ impl std::fmt::Display for EnginesBenchReport {
             "side by side, '{}', {seconds} s simulated: simulated seconds per wall second",
             self.robot
         )?;
-        let pair = self.engines.len() == 2;
-        if pair {
+        // One ratio column per engine after the default: how many times faster than it.
+        let others = self.engines.get(1..).unwrap_or_default();
+        if let [other] = others {
             write!(
                 f,
                 " ({} / {}: how many times faster)",
-                self.engines[1].engine, self.engines[0].engine
+                other.engine, self.engines[0].engine
             )?;
         }
         write!(f, "\n  {:<38}", "")?;
         for e in &self.engines {
             write!(f, "{:>12}", e.engine.name())?;
         }
-        if pair {
+        for e in others {
             write!(
                 f,
                 "{:>18}",
-                format!("{} / {}", self.engines[1].engine, self.engines[0].engine)
+                format!("{} / {}", e.engine, self.engines[0].engine)
             )?;
         }
         let figures: Vec<[f64; 6]> = self.engines.iter().map(EngineBench::figures).collect();
@@ -92,8 +93,8 @@ impl std::fmt::Display for EnginesBenchReport {
             for v in &figures {
                 write!(f, "{:>12.3}", v[row])?;
             }
-            if pair {
-                write!(f, "{:>18.3}", figures[1][row] / figures[0][row])?;
+            for v in figures.iter().skip(1) {
+                write!(f, "{:>18.3}", v[row] / figures[0][row])?;
             }
         }
         write!(f, "\n  {:<38}", "physics per tick, replayed, us")?;
@@ -144,5 +145,28 @@ mod tests {
         // Without --processes there are no run rows; 10 ms at 20 simulated s per s is 500 us.
         assert!(!text.contains("yamor run"), "{text}");
         assert!(text.contains("500.0"), "{text}");
+    }
+
+    #[test]
+    fn three_engines_get_a_ratio_to_the_default_each() {
+        let report = EnginesBenchReport {
+            robot: "eleven".into(),
+            engines: vec![
+                bench(EngineKind::Rapier, 20.0),
+                bench(EngineKind::Mujoco, 60.0),
+                bench(EngineKind::Ode, 30.0),
+            ],
+        };
+        let text = report.to_string();
+        assert!(text.contains("ode / rapier") && text.contains("mujoco / rapier"), "{text}");
+        let line = text
+            .lines()
+            .find(|l| l.contains("physics alone, fixed"))
+            .expect("the physics row");
+        let numbers: Vec<f64> = line
+            .split_whitespace()
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        assert_eq!(numbers, vec![20.0, 60.0, 30.0, 3.0, 1.5], "{text}");
     }
 }

@@ -17,7 +17,7 @@
 //! lock_threshold = 0.1            # rad: locked once every child's error stays below it
 //! window = 10.0                   # s: the phase error is averaged over the run's last window
 //! executor = "local"              # or "slurm": every run a Slurm array task (docs/cluster.md)
-//! engine = "rapier"               # the physics engine of every run (or "mujoco"; --engine)
+//! engine = "rapier"               # the physics engine of every run (or "mujoco", "ode"; --engine)
 //! [slurm]                         # optional: partition, account, time_limit, cpus_per_task, ...
 //! [powell]                        # optional: online optimisation under the link (powell.rs)
 //! ```

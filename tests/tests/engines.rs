@@ -1,7 +1,8 @@
-//! The MuJoCo engine across processes: `yamor run` equals `yamor sim` bit for bit under MuJoCo
-//! too, with a module dying (held rigid), another dying and coming back, and the master dying
-//! and resuming while Powell optimises. (Needs the binaries built with `--features mujoco`.)
-#![cfg(feature = "mujoco")]
+//! The other engines across processes: `yamor run` equals `yamor sim` bit for bit under MuJoCo
+//! and ODE too, with a module dying (held rigid), another dying and coming back, and the master
+//! dying and resuming while Powell optimises. (Needs the binaries built with `--features mujoco`
+//! or `--features ode`.)
+#![cfg(any(feature = "mujoco", feature = "ode"))]
 
 use std::path::Path;
 use yamor_tests::{Sandbox, leftovers, run_domain};
@@ -24,24 +25,26 @@ fn fault_rows(dir: &Path) -> Vec<String> {
     rows
 }
 
-#[test]
-fn under_mujoco_a_run_with_faults_and_restarts_equals_the_sim_bit_for_bit() {
+/// Under `engine`, `yamor run` of eleven with faults and restarts equals its `yamor sim`.
+fn a_run_with_faults_and_restarts_equals_the_sim_bit_for_bit(engine: &str) {
     let mut sandbox = Sandbox::new();
     let scenario = sandbox.scenario(
-        "mujoco-faults",
+        &format!("{engine}-faults"),
         "eleven",
-        "duration = 4.0\nseed = 3\n\
-         [world]\nengine = \"mujoco\"\n\
+        &format!(
+            "duration = 4.0\nseed = 3\n\
+         [world]\nengine = \"{engine}\"\n\
          [optimizer]\nstart = \"robot\"\nsymmetric = true\nstop_when_converged = false\n\
          [faults]\npolicy = \"hold\"\nkill_master = [1.5]\n\
          [[faults.kill]]\ntime = 1.0\nmodule = \"shoulder\"\nrestart = 2.5\n\
-         [[faults.kill]]\ntime = 2.0\nmodule = \"tail\"\n",
+         [[faults.kill]]\ntime = 2.0\nmodule = \"tail\"\n"
+        ),
     );
-    let (sim, run) = sandbox.sim_and_run(&scenario, "mujoco");
+    let (sim, run) = sandbox.sim_and_run(&scenario, engine);
     for name in ["telemetry.csv", "poses.csv", "evaluations.csv"] {
         assert!(
             read(&sim, name) == read(&run, name),
-            "{name}: yamor run and yamor sim differ under MuJoCo"
+            "{name}: yamor run and yamor sim differ under {engine}"
         );
     }
     let rows = fault_rows(&run);
@@ -55,11 +58,23 @@ fn under_mujoco_a_run_with_faults_and_restarts_equals_the_sim_bit_for_bit() {
         assert!(rows.iter().any(|r| r == needle), "{needle} not in {rows:?}");
     }
     assert!(
-        read(&sim, "world.toml").contains("engine = \"mujoco\""),
+        read(&sim, "world.toml").contains(&format!("engine = \"{engine}\"")),
         "world.toml records the engine"
     );
     assert!(
         leftovers(&run_domain(&run)).is_empty(),
         "bus resources left behind"
     );
+}
+
+#[cfg(feature = "mujoco")]
+#[test]
+fn under_mujoco_a_run_with_faults_and_restarts_equals_the_sim_bit_for_bit() {
+    a_run_with_faults_and_restarts_equals_the_sim_bit_for_bit("mujoco");
+}
+
+#[cfg(feature = "ode")]
+#[test]
+fn under_ode_a_run_with_faults_and_restarts_equals_the_sim_bit_for_bit() {
+    a_run_with_faults_and_restarts_equals_the_sim_bit_for_bit("ode");
 }
