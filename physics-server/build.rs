@@ -42,8 +42,16 @@ fn check_ode() {
         .args(["--exists", "ode"])
         .status()
         .is_ok_and(|s| s.success());
-    let dirs = ["/usr/lib/x86_64-linux-gnu", "/usr/lib/aarch64-linux-gnu", "/usr/lib", "/usr/local/lib"];
-    let found = pkg_config || dirs.iter().any(|d| PathBuf::from(d).join("libode.so").exists());
+    let dirs = [
+        "/usr/lib/x86_64-linux-gnu",
+        "/usr/lib/aarch64-linux-gnu",
+        "/usr/lib",
+        "/usr/local/lib",
+    ];
+    let found = pkg_config
+        || dirs
+            .iter()
+            .any(|d| PathBuf::from(d).join("libode.so").exists());
     if !found {
         println!(
             "cargo::error=the ode feature needs ODE's library: apt-get install libode-dev (Debian's ODE 0.16, double precision)"

@@ -9,8 +9,8 @@
 #
 # Exits non-zero when any run mismatched, was late or leaked. SOAK_SEED sets the first seed
 # (default: from the clock); SOAK_KEEP=1 keeps the run directories; SOAK_ENGINE=mujoco soaks
-# the MuJoCo engine (fetched by scripts/fetch-mujoco.sh, built with --features mujoco) instead of
-# rapier.
+# the MuJoCo engine (fetched by scripts/fetch-mujoco.sh, built with --features mujoco), and
+# SOAK_ENGINE=ode the ODE engine (libode-dev, built with --features ode), instead of rapier.
 set -euo pipefail
 n=${1:?usage: scripts/soak.sh N [DURATION_S]}
 duration=${2:-20}
@@ -20,7 +20,8 @@ features=()
 case "$engine" in
   rapier) ;;
   mujoco) "$root/scripts/fetch-mujoco.sh"; features=(--features mujoco) ;;
-  *) echo "SOAK_ENGINE: $engine is not an engine (rapier, mujoco)" >&2; exit 2 ;;
+  ode) features=(--features ode) ;;
+  *) echo "SOAK_ENGINE: $engine is not an engine (rapier, mujoco, ode)" >&2; exit 2 ;;
 esac
 cargo build --release --workspace --bins "${features[@]}" --manifest-path "$root/Cargo.toml" >&2
 yamor="$root/target/release/yamor"

@@ -72,8 +72,12 @@ pub enum BuildError {
 fn how_to_get(engine: protocol::scenario::EngineKind) -> &'static str {
     use protocol::scenario::EngineKind;
     match engine {
-        EngineKind::Mujoco => "get it with scripts/fetch-mujoco.sh, then build with --features mujoco",
-        EngineKind::Ode => "install Debian's libode-dev (apt-get install libode-dev), then build with --features ode",
+        EngineKind::Mujoco => {
+            "get it with scripts/fetch-mujoco.sh, then build with --features mujoco"
+        }
+        EngineKind::Ode => {
+            "install Debian's libode-dev (apt-get install libode-dev), then build with --features ode"
+        }
         EngineKind::Rapier => "rapier is always built in",
     }
 }

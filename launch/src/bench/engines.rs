@@ -158,7 +158,10 @@ mod tests {
             ],
         };
         let text = report.to_string();
-        assert!(text.contains("ode / rapier") && text.contains("mujoco / rapier"), "{text}");
+        assert!(
+            text.contains("ode / rapier") && text.contains("mujoco / rapier"),
+            "{text}"
+        );
         let line = text
             .lines()
             .find(|l| l.contains("physics alone, fixed"))

@@ -399,7 +399,9 @@ mod tests {
             assert_eq!(parse(&text).expect("parses").engine, Some(engine));
             assert_eq!(engine.name().parse::<EngineKind>(), Ok(engine));
         }
-        let err = parse("engine = \"bullet\"").expect_err("unknown").to_string();
+        let err = parse("engine = \"bullet\"")
+            .expect_err("unknown")
+            .to_string();
         assert!(err.contains("bullet") && err.contains("mujoco"), "{err}");
         let err = "bullet".parse::<EngineKind>().expect_err("unknown");
         assert!(err.contains("rapier, mujoco or ode"), "{err}");

@@ -136,10 +136,7 @@ pub(super) fn assemble(world: &mut OdeWorld, layout: &Layout, config: &WorldConf
         let (b1, b2) = (bodies[lever].body, bodies[carrier].body);
         // The lever's orientation at angle 0: turned back about the hinge by its initial angle.
         let angle = crate::mjcf::initial_angle(layout, i);
-        let back = UnitQuaternion::from_axis_angle(
-            &(frame.rotation * Vector3::y_axis()),
-            -angle,
-        );
+        let back = UnitQuaternion::from_axis_angle(&(frame.rotation * Vector3::y_axis()), -angle);
         let zero = back * layout.rigid_bodies[lever].rotation;
         let joint = world.hinge(
             b1,
@@ -185,7 +182,8 @@ fn ground(world: &mut OdeWorld, relief: &Relief) {
                     heights.push(relief.height(grid.at(j), -grid.at(i)));
                 }
             }
-            let turn = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+            let turn =
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
             world.heightfield(&heights, n, extent, STEP_DEPTH, [0.0; 3], wxyz(&turn));
         }
         Relief::Steps { .. } => {

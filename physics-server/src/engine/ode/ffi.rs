@@ -123,8 +123,13 @@ unsafe extern "C" {
     fn dSimpleSpaceCreate(parent: SpaceId) -> SpaceId;
     fn dSpaceDestroy(s: SpaceId);
     fn dSpaceCollide(s: SpaceId, data: *mut c_void, callback: NearCallback);
-    fn dCollide(o1: GeomId, o2: GeomId, flags: c_int, contact: *mut ContactGeom, skip: c_int)
-    -> c_int;
+    fn dCollide(
+        o1: GeomId,
+        o2: GeomId,
+        flags: c_int,
+        contact: *mut ContactGeom,
+        skip: c_int,
+    ) -> c_int;
 
     fn dBodyCreate(w: WorldId) -> BodyId;
     fn dBodySetPosition(b: BodyId, x: Real, y: Real, z: Real);
@@ -332,6 +337,7 @@ pub(super) struct OdeWorld {
     seed: c_ulong,
     /// Where ODE writes each motor's constraint torque at every step (boxed: ODE keeps their
     /// addresses; freed after the world, see Drop).
+    #[allow(clippy::vec_box)] // the boxes keep the slots in place when the Vec grows
     feedback: Vec<Box<UnsafeCell<Feedback>>>,
     /// The handles are raw pointers: not Sync, moved between threads only with the world.
     _not_sync: PhantomData<*mut ()>,
@@ -508,14 +514,20 @@ impl OdeWorld {
     /// A hinge's angle (rad) and rate (rad/s): body 1 relative to body 2 about its axis.
     pub(super) fn hinge_state(&self, hinge: Joint) -> (f64, f64) {
         // SAFETY: `hinge` is a hinge of this live world.
-        unsafe { (dJointGetHingeAngle(hinge.0), dJointGetHingeAngleRate(hinge.0)) }
+        unsafe {
+            (
+                dJointGetHingeAngle(hinge.0),
+                dJointGetHingeAngleRate(hinge.0),
+            )
+        }
     }
 
     /// An angular motor about `axis` (world, fixed in `body1`) between `body1` and `body2`.
     /// It applies nothing until [`set_motor`](Self::set_motor) gives it a torque bound.
     pub(super) fn motor(&mut self, body1: Body, body2: Body, axis: [f64; 3]) -> Motor {
         let slot = self.feedback.len();
-        self.feedback.push(Box::new(UnsafeCell::new(Feedback::default())));
+        self.feedback
+            .push(Box::new(UnsafeCell::new(Feedback::default())));
         let feedback = self.feedback[slot].get();
         // SAFETY: the world and both bodies are live; the feedback slot is boxed (its address
         // never changes) and freed only after the world (Drop), and Rust reads it only between

@@ -41,10 +41,18 @@ fn the_built_world_reads_each_modules_initial_angle_and_pose() {
     let ode = RobotWorld::build(&robot, &ode()).expect("builds");
     let rapier = RobotWorld::build(&robot, &WorldConfig::default()).expect("builds");
     for (i, m) in robot.modules.iter().enumerate() {
-        assert!((ode.joint_angle(i) - m.angle).abs() < 1e-9, "{i}: {} vs {}", ode.joint_angle(i), m.angle);
+        assert!(
+            (ode.joint_angle(i) - m.angle).abs() < 1e-9,
+            "{i}: {} vs {}",
+            ode.joint_angle(i),
+            m.angle
+        );
         let (a, b) = (ode.module_pose(i).unwrap(), rapier.module_pose(i).unwrap());
         for k in 0..3 {
-            assert!((a.position[k] - b.position[k]).abs() < 1e-6, "{i}: {a:?} {b:?}");
+            assert!(
+                (a.position[k] - b.position[k]).abs() < 1e-6,
+                "{i}: {a:?} {b:?}"
+            );
         }
     }
     assert!(ode.lowest_point().abs() < 1e-9);
@@ -73,7 +81,11 @@ fn a_servo_turns_its_lever_the_way_it_is_told() {
     for _ in 0..50 {
         w.step_tick();
     }
-    assert!((w.joint_angle(0) - 0.5).abs() < 0.02, "{}", w.joint_angle(0));
+    assert!(
+        (w.joint_angle(0) - 0.5).abs() < 0.02,
+        "{}",
+        w.joint_angle(0)
+    );
     assert!(w.joint_rate(0).abs() < 0.2, "{}", w.joint_rate(0));
 }
 
