@@ -123,6 +123,16 @@ mod tests {
         }
     }
 
+    /// The numbers of the table's "physics alone, fixed setpoints" row.
+    fn physics_row(text: &str) -> Vec<f64> {
+        text.lines()
+            .find(|l| l.contains("physics alone, fixed"))
+            .expect("the physics row")
+            .split_whitespace()
+            .filter_map(|w| w.parse().ok())
+            .collect()
+    }
+
     #[test]
     fn two_engines_are_printed_side_by_side_with_their_ratio() {
         let report = EnginesBenchReport {
@@ -133,14 +143,7 @@ mod tests {
             ],
         };
         let text = report.to_string();
-        let line = text
-            .lines()
-            .find(|l| l.contains("physics alone, fixed"))
-            .expect("the physics row");
-        let numbers: Vec<f64> = line
-            .split_whitespace()
-            .filter_map(|w| w.parse().ok())
-            .collect();
+        let numbers = physics_row(&text);
         assert_eq!(numbers, vec![20.0, 60.0, 3.0], "{text}");
         // Without --processes there are no run rows; 10 ms at 20 simulated s per s is 500 us.
         assert!(!text.contains("yamor run"), "{text}");
@@ -162,14 +165,7 @@ mod tests {
             text.contains("ode / rapier") && text.contains("mujoco / rapier"),
             "{text}"
         );
-        let line = text
-            .lines()
-            .find(|l| l.contains("physics alone, fixed"))
-            .expect("the physics row");
-        let numbers: Vec<f64> = line
-            .split_whitespace()
-            .filter_map(|w| w.parse().ok())
-            .collect();
+        let numbers = physics_row(&text);
         assert_eq!(numbers, vec![20.0, 60.0, 30.0, 3.0, 1.5], "{text}");
     }
 }
