@@ -1,5 +1,6 @@
 //! The part of ODE 0.16's C API (Debian's `libode-dev`, double precision) the ODE engine uses,
-//! and a safe owner of one ODE world around it. Every `unsafe` of the ODE engine is in this file.
+//! and a safe owner of one ODE world around it. Every `unsafe` of the ODE engine is in this
+//! module (the declarations in `sys.rs`).
 //!
 //! [`OdeWorld`] owns an ODE world, its collision space (which owns every geom: ODE's default
 //! space cleanup) and the contact joint group; it frees them in that order when dropped. Bodies,
@@ -9,187 +10,12 @@
 //! worlds from many threads, and `dCloseODE` would pull the library from under them.
 
 use std::cell::UnsafeCell;
-use std::ffi::{c_char, c_int, c_uint, c_ulong, c_void};
+use std::ffi::{c_int, c_ulong, c_void};
 use std::marker::PhantomData;
 
-/// ODE's real: this binding is for the double-precision build only ([`init`] checks it).
-pub(super) type Real = f64;
+mod sys;
 
-#[repr(C)]
-struct Opaque {
-    _private: [u8; 0],
-}
-type WorldId = *mut Opaque;
-type SpaceId = *mut Opaque;
-type BodyId = *mut Opaque;
-type GeomId = *mut Opaque;
-type JointId = *mut Opaque;
-type JointGroupId = *mut Opaque;
-type HeightfieldDataId = *mut Opaque;
-type NearCallback = unsafe extern "C" fn(data: *mut c_void, o1: GeomId, o2: GeomId);
-
-/// `dMass`.
-#[repr(C)]
-#[derive(Clone, Copy)]
-struct Mass {
-    mass: Real,
-    c: [Real; 4],
-    i: [Real; 12],
-}
-
-/// `dSurfaceParameters`.
-#[repr(C)]
-#[derive(Clone, Copy)]
-struct SurfaceParameters {
-    mode: c_int,
-    mu: Real,
-    mu2: Real,
-    rho: Real,
-    rho2: Real,
-    rho_n: Real,
-    bounce: Real,
-    bounce_vel: Real,
-    soft_erp: Real,
-    soft_cfm: Real,
-    motion1: Real,
-    motion2: Real,
-    motion_n: Real,
-    slip1: Real,
-    slip2: Real,
-}
-
-/// `dContactGeom`.
-#[repr(C)]
-#[derive(Clone, Copy)]
-struct ContactGeom {
-    pos: [Real; 4],
-    normal: [Real; 4],
-    depth: Real,
-    g1: GeomId,
-    g2: GeomId,
-    side1: c_int,
-    side2: c_int,
-}
-
-/// `dContact`.
-#[repr(C)]
-#[derive(Clone, Copy)]
-struct Contact {
-    surface: SurfaceParameters,
-    geom: ContactGeom,
-    fdir1: [Real; 4],
-}
-
-/// `dJointFeedback`: the constraint force and torque a joint applied on its two bodies in the
-/// last step (N, N m).
-#[repr(C)]
-#[derive(Clone, Copy, Default)]
-struct Feedback {
-    f1: [Real; 4],
-    t1: [Real; 4],
-    f2: [Real; 4],
-    t2: [Real; 4],
-}
-
-// Constants of ODE's headers (common.h, contact.h, odeinit.h).
-const PARAM_LO_STOP: c_int = 0;
-const PARAM_HI_STOP: c_int = 1;
-const PARAM_VEL: c_int = 2;
-const PARAM_FMAX: c_int = 5;
-const PARAM_CFM: c_int = 8;
-const CONTACT_SOFT_ERP: c_int = 0x008;
-const CONTACT_SOFT_CFM: c_int = 0x010;
-const CONTACT_APPROX1: c_int = 0x7000;
-const JOINT_TYPE_CONTACT: c_int = 4;
-const AMOTOR_USER: c_int = 0;
-const ALLOCATE_MASK_ALL: c_uint = !0;
-
-#[link(name = "ode")]
-unsafe extern "C" {
-    fn dInitODE2(flags: c_uint) -> c_int;
-    fn dAllocateODEDataForThread(flags: c_uint) -> c_int;
-    fn dCheckConfiguration(token: *const c_char) -> c_int;
-
-    fn dWorldCreate() -> WorldId;
-    fn dWorldDestroy(w: WorldId);
-    fn dWorldSetGravity(w: WorldId, x: Real, y: Real, z: Real);
-    fn dWorldSetERP(w: WorldId, erp: Real);
-    fn dWorldSetCFM(w: WorldId, cfm: Real);
-    fn dWorldSetQuickStepNumIterations(w: WorldId, n: c_int);
-    fn dWorldQuickStep(w: WorldId, step: Real) -> c_int;
-    fn dRandGetSeed() -> c_ulong;
-    fn dRandSetSeed(seed: c_ulong);
-
-    fn dSimpleSpaceCreate(parent: SpaceId) -> SpaceId;
-    fn dSpaceDestroy(s: SpaceId);
-    fn dSpaceCollide(s: SpaceId, data: *mut c_void, callback: NearCallback);
-    fn dCollide(
-        o1: GeomId,
-        o2: GeomId,
-        flags: c_int,
-        contact: *mut ContactGeom,
-        skip: c_int,
-    ) -> c_int;
-
-    fn dBodyCreate(w: WorldId) -> BodyId;
-    fn dBodySetPosition(b: BodyId, x: Real, y: Real, z: Real);
-    fn dBodySetQuaternion(b: BodyId, q: *const Real);
-    fn dBodySetMass(b: BodyId, mass: *const Mass);
-    fn dBodySetKinematic(b: BodyId);
-    fn dBodyGetPosition(b: BodyId) -> *const Real;
-    fn dBodyGetQuaternion(b: BodyId) -> *const Real;
-    fn dAreConnectedExcluding(b1: BodyId, b2: BodyId, joint_type: c_int) -> c_int;
-
-    fn dMassSetZero(m: *mut Mass);
-    fn dMassSetBoxTotal(m: *mut Mass, total: Real, lx: Real, ly: Real, lz: Real);
-    fn dMassRotate(m: *mut Mass, r: *const Real);
-    fn dMassTranslate(m: *mut Mass, x: Real, y: Real, z: Real);
-    fn dMassAdd(a: *mut Mass, b: *const Mass);
-
-    fn dCreateBox(s: SpaceId, lx: Real, ly: Real, lz: Real) -> GeomId;
-    fn dCreatePlane(s: SpaceId, a: Real, b: Real, c: Real, d: Real) -> GeomId;
-    fn dGeomSetBody(g: GeomId, b: BodyId);
-    fn dGeomGetBody(g: GeomId) -> BodyId;
-    fn dGeomSetPosition(g: GeomId, x: Real, y: Real, z: Real);
-    fn dGeomSetQuaternion(g: GeomId, q: *const Real);
-    fn dGeomSetOffsetPosition(g: GeomId, x: Real, y: Real, z: Real);
-    fn dGeomSetOffsetQuaternion(g: GeomId, q: *const Real);
-    fn dGeomHeightfieldDataCreate() -> HeightfieldDataId;
-    fn dGeomHeightfieldDataDestroy(d: HeightfieldDataId);
-    #[allow(clippy::too_many_arguments)]
-    fn dGeomHeightfieldDataBuildDouble(
-        d: HeightfieldDataId,
-        heights: *const f64,
-        copy: c_int,
-        width: Real,
-        depth: Real,
-        width_samples: c_int,
-        depth_samples: c_int,
-        scale: Real,
-        offset: Real,
-        thickness: Real,
-        wrap: c_int,
-    );
-    fn dCreateHeightfield(s: SpaceId, d: HeightfieldDataId, placeable: c_int) -> GeomId;
-
-    fn dJointGroupCreate(max_size: c_int) -> JointGroupId;
-    fn dJointGroupDestroy(g: JointGroupId);
-    fn dJointGroupEmpty(g: JointGroupId);
-    fn dJointCreateHinge(w: WorldId, g: JointGroupId) -> JointId;
-    fn dJointCreateAMotor(w: WorldId, g: JointGroupId) -> JointId;
-    fn dJointCreateContact(w: WorldId, g: JointGroupId, c: *const Contact) -> JointId;
-    fn dJointAttach(j: JointId, b1: BodyId, b2: BodyId);
-    fn dJointSetFeedback(j: JointId, f: *mut Feedback);
-    fn dJointSetHingeAnchor(j: JointId, x: Real, y: Real, z: Real);
-    fn dJointSetHingeAxis(j: JointId, x: Real, y: Real, z: Real);
-    fn dJointSetHingeParam(j: JointId, parameter: c_int, value: Real);
-    fn dJointGetHingeAngle(j: JointId) -> Real;
-    fn dJointGetHingeAngleRate(j: JointId) -> Real;
-    fn dJointSetAMotorMode(j: JointId, mode: c_int);
-    fn dJointSetAMotorNumAxes(j: JointId, num: c_int);
-    fn dJointSetAMotorAxis(j: JointId, anum: c_int, rel: c_int, x: Real, y: Real, z: Real);
-    fn dJointSetAMotorParam(j: JointId, parameter: c_int, value: Real);
-}
+use sys::*;
 
 /// Why ODE could not be used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
