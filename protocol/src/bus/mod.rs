@@ -21,6 +21,7 @@ mod participant;
 mod payload;
 mod ringer;
 mod services;
+mod slice;
 
 pub use bell::{Bell, BellError, BellName};
 pub use domain::{BusDomain, SHM_DIR};
@@ -36,6 +37,7 @@ pub use services::{
     TickBell, TickBells, TickPublisher, TickSubscriber, TopologyPublisher, TopologySubscriber,
     decode_parameters, encode_parameters, list_nodes, reach_new_subscribers, remove_dead_nodes,
 };
+pub use slice::{ask_short_slice, ask_short_slice_or_log};
 
 /// Environment variable naming the run's iceoryx2 prefix.
 pub const ENV_PREFIX: &str = "YAMOR_BUS_PREFIX";

@@ -20,6 +20,7 @@
 mod error;
 mod learner;
 mod link;
+mod mujoco;
 mod range;
 mod terrain;
 mod timing;
@@ -31,6 +32,7 @@ pub use learner::{
     MAX_REEVALUATION, SpsaSettings,
 };
 pub use link::{LinkOverride, LinkSection, LinkSectionError};
+pub use mujoco::{Integrator, MujocoSection, MujocoSettings};
 pub use range::{Range, WorldSectionError};
 pub use terrain::{
     MAX_SAMPLES_PER_SIDE, MAX_STEPS, RELIEF_CHANGE_REFUSED, ROUGH_DEFAULT, Relief,
