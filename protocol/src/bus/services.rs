@@ -3,7 +3,7 @@
 use super::BusDomain;
 use super::bell::{Bell, BellError, BellName};
 use super::payload::{Answer, Header, StateEnvelope, TickMessage, TopologyMessage};
-use crate::message::ParameterMessage;
+use crate::message::MasterBroadcast;
 use crate::names::ProcessName;
 use iceoryx2::node::NodeView;
 use iceoryx2::port::publisher::Publisher;
@@ -551,12 +551,73 @@ pub fn state_service(module: usize) -> String {
     format!("yamor/state/{module}")
 }
 
-/// Encodes a parameter vector with its sequence number for the parameter service.
-pub fn encode_parameters(seq: u64, parameters: &[ParameterMessage]) -> Result<Vec<u8>, BusError> {
-    postcard::to_allocvec(&(seq, parameters)).map_err(BusError::send(PARAMETERS))
+/// Encodes one message of the master's broadcast for the parameter service.
+pub fn encode_parameters(message: &MasterBroadcast) -> Result<Vec<u8>, BusError> {
+    postcard::to_allocvec(message).map_err(BusError::send(PARAMETERS))
 }
 
-/// Decodes a parameter vector and its sequence number; `None` when the bytes are not one.
-pub fn decode_parameters(bytes: &[u8]) -> Option<(u64, Vec<ParameterMessage>)> {
-    postcard::from_bytes(bytes).ok()
+/// Decodes one message of the master's broadcast; `None` when the bytes are not one, or carry a
+/// fitness no master sends ([`crate::message::FitnessMessage::check`]).
+pub fn decode_parameters(bytes: &[u8]) -> Option<MasterBroadcast> {
+    let message: MasterBroadcast = postcard::from_bytes(bytes).ok()?;
+    match message.fitness.map(|f| f.check()) {
+        Some(Err(_)) => None,
+        _ => Some(message),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::message::{FitnessMessage, ParameterMessage};
+
+    fn message(fitness: Option<FitnessMessage>) -> MasterBroadcast {
+        MasterBroadcast {
+            seq: 7,
+            parameters: vec![ParameterMessage {
+                module: 1,
+                energy: 0.3,
+                phase: 1.0,
+            }],
+            fitness,
+        }
+    }
+
+    #[test]
+    fn a_broadcast_message_decodes_to_what_was_encoded() {
+        for fitness in [
+            None,
+            Some(FitnessMessage {
+                evaluation: 4,
+                segment: 2,
+                fitness: 0.05,
+            }),
+        ] {
+            let m = message(fitness);
+            let bytes = encode_parameters(&m).expect("encodes");
+            assert_eq!(decode_parameters(&bytes), Some(m));
+        }
+    }
+
+    #[test]
+    fn a_corrupt_broadcast_or_one_with_a_fitness_no_master_sends_is_refused() {
+        let bytes = encode_parameters(&message(None)).expect("encodes");
+        assert_eq!(decode_parameters(&bytes[..bytes.len() - 1]), None, "cut");
+        assert_eq!(decode_parameters(&[0xff; 3]), None, "noise");
+        let forged = [
+            (0, 0, f64::NAN),
+            (0, 0, f64::INFINITY),
+            (0, 0, 1e6),
+            (1, 3, 0.05),
+        ];
+        for (evaluation, segment, fitness) in forged {
+            let m = message(Some(FitnessMessage {
+                evaluation,
+                segment,
+                fitness,
+            }));
+            let bytes = encode_parameters(&m).expect("encodes");
+            assert_eq!(decode_parameters(&bytes), None, "{m:?}");
+        }
+    }
 }
