@@ -11,6 +11,7 @@
 # (default: from the clock); SOAK_KEEP=1 keeps the run directories; SOAK_ENGINE=mujoco soaks
 # the MuJoCo engine (fetched by scripts/fetch-mujoco.sh, built with --features mujoco), and
 # SOAK_ENGINE=ode the ODE engine (libode-dev, built with --features ode), instead of rapier.
+# SOAK_PROFILE=dev soaks the development build (target/debug) instead of the release one.
 set -euo pipefail
 n=${1:?usage: scripts/soak.sh N [DURATION_S]}
 duration=${2:-20}
@@ -23,8 +24,13 @@ case "$engine" in
   ode) features=(--features ode) ;;
   *) echo "SOAK_ENGINE: $engine is not an engine (rapier, mujoco, ode)" >&2; exit 2 ;;
 esac
-cargo build --release --workspace --bins "${features[@]}" --manifest-path "$root/Cargo.toml" >&2
-yamor="$root/target/release/yamor"
+case "${SOAK_PROFILE:-release}" in
+  release) profile=(--release) dir=release ;;
+  dev) profile=() dir=debug ;;
+  *) echo "SOAK_PROFILE: ${SOAK_PROFILE} is not a profile (release, dev)" >&2; exit 2 ;;
+esac
+cargo build "${profile[@]}" --workspace --bins "${features[@]}" --manifest-path "$root/Cargo.toml" >&2
+yamor="$root/target/$dir/yamor"
 work=$(mktemp -d "${TMPDIR:-/tmp}/yamor-soak.XXXXXX")
 export YAMOR_RUNS_DIR="$work/registry"
 first=${SOAK_SEED:-$(( $(date +%s) % 100000 ))}
