@@ -70,7 +70,7 @@ fn two_seeds_give_different_transients() {
 /// and 0.5 m/s (the paper's evolved robots reach 0.14-0.44 m/s), with little sideways drift.
 #[test]
 fn every_library_robot_walks_forward_with_its_gait() {
-    for name in ["snake", "crawler", "quadruped", "eleven"] {
+    for name in ["snake", "crawler", "quadruped", "eleven", "fig2"] {
         let robot = library(name);
         let (forward, sideways) = settled_speed(&robot, 7, 20.0);
         println!("{name}: forward {forward:.4} m/s, sideways {sideways:.4} m/s");
@@ -107,7 +107,7 @@ fn travel(robot: &Robot) -> f64 {
 /// 1.5 mm/s while it settles (docs/model.md).
 #[test]
 fn with_all_amplitudes_near_zero_a_robot_stays_put() {
-    for name in ["snake", "crawler", "quadruped", "eleven"] {
+    for name in ["snake", "crawler", "quadruped", "eleven", "fig2"] {
         let robot = library(name);
         let walked = travel(&robot);
         let mut still = robot.clone();

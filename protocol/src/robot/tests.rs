@@ -280,6 +280,11 @@ fn the_library_robots_resolve() {
     assert_eq!(count("snake.toml"), (6, 6));
     assert_eq!(count("crawler.toml").0, 6);
     assert_eq!(count("quadruped.toml").0, 11);
+    assert_eq!(
+        count("fig2.toml"),
+        (13, 11),
+        "the Fig. 2-like robot has 11 oscillating modules"
+    );
 }
 
 #[test]
