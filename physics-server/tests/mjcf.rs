@@ -1,6 +1,7 @@
 //! The MJCF export (`yamor export --mjcf`) of a library robot: the paper's 11-DOF robot is 13
 //! modules (11 oscillating, a rigid head and tail), so 14 bodies (the root's body and 13 levers),
-//! 13 hinges, 13 servo actuators and 13 x 0.25 kg.
+//! 13 hinges, 13 servo actuators and 13 x 0.25 kg; so is the robot close to the paper's Fig. 2
+//! (robots/fig2.toml), whose limbs are docked otherwise.
 
 use physics_server::WorldConfig;
 use physics_server::mjcf::export;
@@ -9,9 +10,13 @@ use std::path::Path;
 
 const MODULES: usize = 13;
 
-fn eleven() -> Robot {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/eleven.toml");
+fn library(name: &str) -> Robot {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../robots/{name}.toml"));
     Robot::load(&file).expect("the library robot loads")
+}
+
+fn eleven() -> Robot {
+    library("eleven")
 }
 
 /// Every number of `attribute="..."` in the document's elements named `element`.
@@ -29,11 +34,16 @@ fn attribute_sum(xml: &str, element: &str, attribute: &str) -> f64 {
 }
 
 #[test]
-fn the_export_of_eleven_has_its_bodies_hinges_actuators_and_mass() {
-    let robot = eleven();
+fn the_exports_of_eleven_and_fig2_have_their_bodies_hinges_actuators_and_mass() {
+    for robot in [eleven(), library("fig2")] {
+        assert_export_has_every_module(&robot);
+    }
+}
+
+fn assert_export_has_every_module(robot: &Robot) {
     assert_eq!(robot.modules.len(), MODULES);
     let config = WorldConfig::default();
-    let model = export(&robot, &config).expect("exports");
+    let model = export(robot, &config).expect("exports");
     assert_eq!(
         (model.bodies, model.hinges, model.actuators),
         (MODULES + 1, MODULES, MODULES)
@@ -62,15 +72,18 @@ fn every_servo_actuator_is_limited_to_the_stall_torque() {
 /// MuJoCo itself compiles the export into the same numbers.
 #[cfg(feature = "mujoco")]
 #[test]
-fn mujoco_compiles_the_export_of_eleven_into_its_bodies_joints_and_mass() {
-    let model = export(&eleven(), &WorldConfig::default()).expect("exports");
-    let m = mujoco_rs::prelude::MjModel::from_xml_string(&model.xml).expect("MuJoCo loads it");
-    let f = m.ffi();
-    // The world body, and the free joint besides the hinges.
-    assert_eq!(f.nbody as usize, MODULES + 2);
-    assert_eq!(f.njnt as usize, MODULES + 1);
-    assert_eq!(f.nu as usize, MODULES);
-    assert_eq!(f.nv as usize, MODULES + 6);
-    let mass = MODULES as f64 * protocol::geometry::MODULE_MASS;
-    assert!((m.totalmass() - mass).abs() < 1e-9, "{}", m.totalmass());
+fn mujoco_compiles_the_exports_of_eleven_and_fig2_into_their_bodies_joints_and_mass() {
+    for robot in [eleven(), library("fig2")] {
+        let model = export(&robot, &WorldConfig::default()).expect("exports");
+        let m =
+            mujoco_rs::prelude::MjModel::from_xml_string(&model.xml).expect("MuJoCo loads it");
+        let f = m.ffi();
+        // The world body, and the free joint besides the hinges.
+        assert_eq!(f.nbody as usize, MODULES + 2);
+        assert_eq!(f.njnt as usize, MODULES + 1);
+        assert_eq!(f.nu as usize, MODULES);
+        assert_eq!(f.nv as usize, MODULES + 6);
+        let mass = MODULES as f64 * protocol::geometry::MODULE_MASS;
+        assert!((m.totalmass() - mass).abs() < 1e-9, "{}", m.totalmass());
+    }
 }
