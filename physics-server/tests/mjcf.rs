@@ -75,8 +75,7 @@ fn every_servo_actuator_is_limited_to_the_stall_torque() {
 fn mujoco_compiles_the_exports_of_eleven_and_fig2_into_their_bodies_joints_and_mass() {
     for robot in [eleven(), library("fig2")] {
         let model = export(&robot, &WorldConfig::default()).expect("exports");
-        let m =
-            mujoco_rs::prelude::MjModel::from_xml_string(&model.xml).expect("MuJoCo loads it");
+        let m = mujoco_rs::prelude::MjModel::from_xml_string(&model.xml).expect("MuJoCo loads it");
         let f = m.ffi();
         // The world body, and the free joint besides the hinges.
         assert_eq!(f.nbody as usize, MODULES + 2);

@@ -49,7 +49,10 @@ fn limb(robot: &Robot, first: ModuleIndex) -> Vec<ModuleIndex> {
         match children.as_slice() {
             [] => return chain,
             [only] => chain.push(*only),
-            _ => panic!("limb module {} has several children", robot.modules[last].id),
+            _ => panic!(
+                "limb module {} has several children",
+                robot.modules[last].id
+            ),
         }
     }
 }
@@ -108,14 +111,22 @@ fn fig2s_right_limb_is_the_mirror_image_of_its_left() {
         assert_eq!(db.rotation, da.rotation.mirrored(), "{}", b.id);
         assert_eq!((a.angle, a.energy, a.role), (b.angle, b.energy, b.role));
         if k > 0 {
-            assert_eq!(a.phase, b.phase, "{}: only the limb's first phase is its own", b.id);
+            assert_eq!(
+                a.phase, b.phase,
+                "{}: only the limb's first phase is its own",
+                b.id
+            );
         }
         // The mirror module sits at the mirror point, and its hinge is the mirrored hinge
         // (up to sense: a reflected hinge turns the other way).
         let (pa, pb) = (frames[l].translation.vector, frames[r].translation.vector);
         assert!((mirror(pa) - pb).norm() < 1e-12, "{}: {pa:?} {pb:?}", b.id);
         let (ha, hb) = (hinge(&frames, l), hinge(&frames, r));
-        assert!(mirror(ha).cross(&hb).norm() < 1e-12, "{}: {ha:?} {hb:?}", b.id);
+        assert!(
+            mirror(ha).cross(&hb).norm() < 1e-12,
+            "{}: {ha:?} {hb:?}",
+            b.id
+        );
     }
 }
 
@@ -134,7 +145,11 @@ fn fig2s_shoulders_sweep_forward_and_back_where_elevens_roll_about_the_long_axis
             if k % 2 == 0 {
                 assert!(vertical(h), "fig2 {}: hinge {h:?}", fig2.modules[m].id);
             } else {
-                assert!(along_long_axis(h), "fig2 {}: hinge {h:?}", fig2.modules[m].id);
+                assert!(
+                    along_long_axis(h),
+                    "fig2 {}: hinge {h:?}",
+                    fig2.modules[m].id
+                );
             }
         }
     }
@@ -144,4 +159,70 @@ fn fig2s_shoulders_sweep_forward_and_back_where_elevens_roll_about_the_long_axis
         let h = hinge(&frames11, limb[0]);
         assert!(along_long_axis(h), "eleven's shoulder: hinge {h:?}");
     }
+}
+
+/// The no-slip kinematic bound of a limb, m/s (docs/reproduction.md, "The no-slip kinematic
+/// bound"): with the limb flat, its sweeping (vertical) hinges at lateral distances r_k and its
+/// foot (the last lever's front face) at r_foot, the foot reaches forward at most
+/// max sum_k s_k sin(theta_1 + ... + theta_k) over |theta_k| <= A (s_k the distance from the k-th
+/// sweeping hinge to the next, or to the foot); its stroke D is twice that, and a planted foot
+/// carries the body at most D per period. The maximum is taken over a grid, so from below.
+fn no_slip_bound(robot: &Robot, limb: &[ModuleIndex]) -> f64 {
+    let frames = frames(robot);
+    let lateral = |p: nalgebra::Point3<f64>| p.y.abs();
+    let mut reach: Vec<f64> = limb
+        .iter()
+        .filter(|&&m| hinge(&frames, m).z.abs() > 1.0 - 1e-12)
+        .map(|&m| lateral(frames[m] * nalgebra::Point3::origin()))
+        .collect();
+    let last = limb[limb.len() - 1];
+    let foot = frames[last]
+        * lever_pose(robot.modules[last].angle)
+        * nalgebra::Point3::new(protocol::geometry::LEVER_LENGTH, 0.0, 0.0);
+    reach.push(lateral(foot));
+    let segments: Vec<f64> = reach.windows(2).map(|w| w[1] - w[0]).collect();
+    let a = protocol::units::MAX_ENERGY.sqrt();
+    let steps: u32 = 90;
+    let grid: Vec<f64> = (0..=steps)
+        .map(|j| -a + 2.0 * a * f64::from(j) / f64::from(steps))
+        .collect();
+    let mut best: f64 = 0.0;
+    let mut index = vec![0u32; segments.len()];
+    loop {
+        let (mut turn, mut x) = (0.0, 0.0);
+        for (s, &j) in segments.iter().zip(&index) {
+            turn += grid[j as usize];
+            x += s * f64::sin(turn);
+        }
+        best = best.max(x);
+        // The next grid point, as an odometer.
+        let Some(k) = index.iter().position(|&j| j < steps) else {
+            break;
+        };
+        index[k] += 1;
+        index[..k].iter_mut().for_each(|j| *j = 0);
+    }
+    2.0 * best / protocol::units::PERIOD
+}
+
+#[test]
+fn the_no_slip_bound_of_a_limb_of_five_is_0_29_m_s_for_eleven_and_0_38_m_s_for_fig2() {
+    let a = protocol::units::MAX_ENERGY.sqrt();
+    let length = 5.0 * (protocol::geometry::BODY_LENGTH + protocol::geometry::LEVER_LENGTH);
+    let coarse = 2.0 * length * a.sin() / protocol::units::PERIOD;
+    assert!(
+        (coarse - 0.364).abs() < 5e-4,
+        "the rigid limb's bound {coarse} m/s"
+    );
+    let eleven = library("eleven");
+    let fig2 = library("fig2");
+    let bound = |robot: &Robot| {
+        let (left, right) = limbs(robot);
+        let (l, r) = (no_slip_bound(robot, &left), no_slip_bound(robot, &right));
+        assert!((l - r).abs() < 1e-12, "mirrored limbs, one bound: {l} {r}");
+        l
+    };
+    let (b11, b2) = (bound(&eleven), bound(&fig2));
+    assert!((b11 - 0.287).abs() < 2e-3, "eleven: {b11} m/s");
+    assert!((b2 - 0.381).abs() < 2e-3, "fig2: {b2} m/s");
 }
